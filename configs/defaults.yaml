@@ -85,6 +85,7 @@ splat:  # read by stage `splat` (stages.splat)
   lr_decoder: 0.001  # Learning rate of the decoder MLP.
   init_opacity: 0.1  # Opacity of every initial Gaussian.
   depth_init_points: 20000  # Points back-projected from the depth maps (if given) and added to the SfM points.
+  depth_init_foreground: 0.5  # Share of the depth points drawn from pixels of the masks stage's object-level masks (predicted, class-agnostic), the rest uniformly; 0 = uniform over all depth pixels.
   densify_from: 100  # First iteration of densification.
   densify_until: 1000  # Densification stops after this iteration.
   densify_every: 100  # Iterations between densify/prune rounds.

@@ -73,13 +73,16 @@ def splat(capture: Artifact, sfm: Artifact, masks: Artifact, params: SplatParams
     if points.shape[0] < 2 and depth is None:
         raise StageInputError(f"splat: sfm gave {points.shape[0]} points and the capture has no "
                               "depth; nothing to initialise the Gaussians from")
+    foreground = None
+    if depth is not None and "object_masks" in masks.arrays:
+        foreground = np.asarray(masks.arrays["object_masks"])[views] > 0
     feature_maps = {name: np.asarray(masks.arrays[key])[views]
                     for name, key in FEATURE_MAPS.items() if key in masks.arrays}
     try:
         out = train_gaussians(rgb[views], np.asarray(sfm.arrays["cam_from_world"])[views],
                               np.asarray(sfm.arrays["K"])[views], points,
                               np.asarray(sfm.arrays["colors"], np.uint8), feature_maps or None,
-                              params, depth=depth)
+                              params, depth=depth, foreground=foreground)
     except ValueError as err:
         raise StageInputError(f"splat: {err}") from err
     arrays = {k: out[k] for k in ("means", "log_scales", "quats", "opacity_logits", "colors", "latents")}

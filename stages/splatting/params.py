@@ -55,6 +55,9 @@ class SplatParams:
     """Opacity of every initial Gaussian."""
     depth_init_points: int = 20000
     """Points back-projected from the depth maps (if given) and added to the SfM points."""
+    depth_init_foreground: float = 0.5
+    """Share of the depth points drawn from pixels of the masks stage's object-level masks
+    (predicted, class-agnostic), the rest uniformly; 0 = uniform over all depth pixels."""
     densify_from: int = 100
     """First iteration of densification."""
     densify_until: int = 1000
@@ -77,5 +80,8 @@ class SplatParams:
                      "densify_every", "max_gaussians"):
             if getattr(self, name) < 1:
                 raise ValueError(f"splat.{name} = {getattr(self, name)} must be >= 1")
+        if not 0.0 <= self.depth_init_foreground <= 1.0:
+            raise ValueError(f"splat.depth_init_foreground = {self.depth_init_foreground} "
+                             "must be in [0, 1]")
         if not 0.0 <= self.lambda_dssim <= 1.0:
             raise ValueError(f"splat.lambda_dssim = {self.lambda_dssim} must be in [0, 1]")

@@ -34,15 +34,31 @@ def _scene_extent(cam_from_world: np.ndarray) -> float:
     return float(1.1 * np.max(np.linalg.norm(centres - centres.mean(0), axis=1)) + 1e-6)
 
 
-def _backproject_depth(rgb, depth, cam_from_world, K, views, n_points, rng):
-    """Sample up to n_points coloured world points [P, 3], [P, 3] uint8 from depth maps."""
+def _backproject_depth(rgb, depth, cam_from_world, K, views, n_points, rng,
+                       foreground=None, foreground_share=0.0):
+    """Sample up to n_points coloured world points [P, 3], [P, 3] uint8 from depth maps.
+
+    foreground: bool [V, H, W] (pixels of predicted objects) or None; foreground_share of each
+    view's points is drawn from those pixels, the rest from all pixels with depth. Objects
+    cover a few percent of a tabletop view, so uniform sampling leaves thin parts (a drill's
+    handle and trigger) with a handful of Gaussians that densification rarely grows.
+    """
     pts, cols = [], []
     per_view = max(1, n_points // max(1, len(views)))
     for v in views:
-        ys, xs = np.nonzero(depth[v] > 0)
+        valid = depth[v] > 0
+        ys, xs = np.nonzero(valid)
         if len(ys) == 0:
             continue
         pick = rng.choice(len(ys), size=min(per_view, len(ys)), replace=False)
+        if foreground is not None and foreground_share > 0:
+            fy, fx = np.nonzero(valid & foreground[v])
+            n_fg = min(int(round(per_view * foreground_share)), len(fy))
+            if n_fg:
+                fg_pick = rng.choice(len(fy), size=n_fg, replace=False)
+                ys = np.concatenate([fy[fg_pick], ys[pick[:per_view - n_fg]]])
+                xs = np.concatenate([fx[fg_pick], xs[pick[:per_view - n_fg]]])
+                pick = slice(None)
         ys, xs = ys[pick], xs[pick]
         z = depth[v][ys, xs].astype(np.float64)
         uv1 = np.stack([xs + 0.5, ys + 0.5, np.ones_like(z)], axis=1)
@@ -160,13 +176,15 @@ def _densify_and_prune(opt, gauss, grad_mean, extent, p: SplatParams, gen):
 def train_gaussians(rgb: np.ndarray, cam_from_world: np.ndarray, K: np.ndarray,
                     init_points: np.ndarray, init_colors: np.ndarray,
                     feature_maps: dict[str, np.ndarray] | None, params: SplatParams,
-                    depth: np.ndarray | None = None) -> dict:
+                    depth: np.ndarray | None = None,
+                    foreground: np.ndarray | None = None) -> dict:
     """Train a feature Gaussian field.
 
     rgb uint8 [V, H, W, 3]; cam_from_world [V, 4, 4] (OpenCV, world = table frame, m); K
     [V, 3, 3] pixels; init_points [P, 3] m and init_colors uint8 [P, 3] (SfM); feature_maps
     {name: [V, h, w, D]} (any float dtype; zero vectors = no target) or None; depth [V, H, W] m
-    (0 = none) or None. Returns a dict: ``means`` [N, 3], ``log_scales`` [N, 3], ``quats``
+    (0 = none) or None; foreground bool [V, H, W] (predicted object pixels, weighting the
+    depth initialisation by params.depth_init_foreground) or None. Returns a dict: ``means`` [N, 3], ``log_scales`` [N, 3], ``quats``
     [N, 4] wxyz (unit), ``opacity_logits`` [N], ``colors`` [N, 3] 0..1, ``latents`` [N, d]
     (float32 numpy), ``decoder`` {weight name: array}, ``curve`` [iterations, 7] (columns
     CURVE_COLUMNS), ``heldout_views`` [Vh], ``heldout_rgb`` uint8 [Vh, H, W, 3] renders,
@@ -186,6 +204,8 @@ def train_gaussians(rgb: np.ndarray, cam_from_world: np.ndarray, K: np.ndarray,
         K = K.copy()
         K[:, :2] /= f
         depth = None if depth is None else depth[:, ::f, ::f][:, :h_ // f, :w_ // f]
+        foreground = (None if foreground is None
+                      else foreground[:, ::f, ::f][:, :h_ // f, :w_ // f])
     height, width = rgb.shape[1:3]
     heldout = [v for v in range(n_views) if p.heldout_every > 0 and v % p.heldout_every == 0
                and n_views > 1]
@@ -200,7 +220,8 @@ def train_gaussians(rgb: np.ndarray, cam_from_world: np.ndarray, K: np.ndarray,
         points, colors = np.asarray(init_points, np.float64), np.asarray(init_colors, np.uint8)
         if depth is not None and p.depth_init_points > 0:
             dp, dc = _backproject_depth(rgb, depth, cam_from_world, K, train_views,
-                                        p.depth_init_points, rng)
+                                        p.depth_init_points, rng, foreground,
+                                        p.depth_init_foreground)
             points, colors = np.concatenate([points, dp]), np.concatenate([colors, dc])
         if points.shape[0] < 2:
             raise ValueError("train_gaussians: need at least 2 initial points (SfM or depth)")

@@ -72,3 +72,23 @@ def test_training_is_deterministic_for_a_seed(scene):
     b = train_gaussians(rgb, cfw, K, points, colors, None, params)
     np.testing.assert_array_equal(a["means"], b["means"])
     np.testing.assert_array_equal(a["curve"][:, 1], b["curve"][:, 1])
+
+
+def test_depth_initialisation_draws_its_share_from_the_foreground():
+    """Half of each view's depth points come from the predicted object pixels (4 % of the image)."""
+    from stages.splatting.train import _backproject_depth
+
+    H, W = 40, 60
+    depth = np.full((2, H, W), 0.5, np.float32)
+    fg = np.zeros((2, H, W), bool)
+    fg[:, 10:20, 20:30] = True                  # 100 of 2400 pixels
+    K = np.array([[50.0, 0, W / 2], [0, 50.0, H / 2], [0, 0, 1]])
+    K = np.stack([K, K])
+    cfw = np.stack([np.eye(4), np.eye(4)])
+    rgb = np.zeros((2, H, W, 3), np.uint8)
+    rgb[fg] = 255                               # colour marks where a point came from
+    for share, low, high in ((0.0, 0, 20), (0.5, 100, 115)):
+        _, cols = _backproject_depth(rgb, depth, cfw, K, [0, 1], 200, np.random.default_rng(0),
+                                     fg, share)
+        assert len(cols) == 200
+        assert low <= int((cols[:, 0] == 255).sum()) <= high
