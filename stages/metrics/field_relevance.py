@@ -315,13 +315,13 @@ def relevance_picture(capture_arrays, capture_record: dict, sfm_arrays, masks_ar
                                interpolation="nearest")
             if gt.any():
                 ax.contour(np.arange(W) + 0.5, np.arange(H) + 0.5, gt.astype(float), [0.5],
-                           colors="white", linewidths=0.8)
+                           colors="white", linewidths=1.2)
             ax.set_title(title + ("" if gt.sum() >= MIN_PART_PIXELS else " (part < 30 px)"),
                          fontsize=9)
             ax.axis("off")
         fig.colorbar(im, ax=row[3], fraction=0.035)
     fig.tight_layout()
-    fig.savefig(path, dpi=80)
+    fig.savefig(path, dpi=70)
     plt.close(fig)
 
 
