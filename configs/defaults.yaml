@@ -45,6 +45,7 @@ sfm:  # read by stage `sfm` (stages.sfm)
 
 masks:  # read by stage `masks` (stages.masks)
   backend: builtin  # Perception backend; `oracle` (ground-truth masks) is an ablation for synthetic scenes.
+  features: hse  # Feature recipe of the builtin backend: `hse` (alpha select, context-padded mask-pooled part crops, background zero) or `baseline`, the GraspSplats recipe on the same encoder (plain box crops pasted into the box, no select, no padding, no background zeroing): the "without HSE" ablation of the LSR table.
   alpha: 0.1  # Select threshold: a mask covering less than alpha of its object's box is part-level.
   gamma: 0.4  # Context padding of part crops: the box grows to (1 + gamma) x its width and height.
   feature_stride: 4  # Feature maps are H/stride x W/stride (4 -> 80 x 60 at 320 x 240).
@@ -73,6 +74,7 @@ splat:  # read by stage `splat` (stages.splat)
   weight_features: 0.1  # Weight of the whole latent distillation loss relative to the colour loss.
   weight_object: 1.0  # Weight of the object-level feature head (L_obj).
   weight_part: 1.0  # Weight of the part-level feature head (L_part).
+  weight_background: 0.5  # Background constraint of the distilled features: weight of the squared decoded norm where a head's teacher map is zero (and of (norm - 1)^2 where it is a unit vector), relative to that head's cosine loss; 0 = cosine on covered pixels only.
   lambda_dense: 0.5  # Weight lambda of the dense backbone (DINO-like) feature head (L_dense).
   lambda_dssim: 0.2  # Share of D-SSIM in the colour loss (3DGS: 0.2).
   background: 0.0  # Grey level (0..1) composited behind the Gaussians.

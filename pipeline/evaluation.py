@@ -124,7 +124,8 @@ def eval_fsr(store: Store, scenes, quick: bool, trials: int | None = None) -> di
 
 
 def eval_scene_stages(store: Store, scenes, quick: bool) -> list[dict]:
-    """SfM pose errors and splat held-out PSNR per scene (scene stages only)."""
+    """SfM pose errors, splat held-out PSNR and the field-vs-teacher part relevance per
+    scene (scene stages only); the relevance result is under the row's "field_relevance"."""
     ev = _evaluation()
     base = QUICK if quick else ()
     rows = []
@@ -137,14 +138,18 @@ def eval_scene_stages(store: Store, scenes, quick: bool) -> list[dict]:
             rows.append({"scene": scene, "error": str(exc)})
             continue
         keys = {n: i["key"] for n, i in record["stages"].items()}
-        capture, sfm, splat = (store.load(n, keys[n]) for n in ("capture", "sfm", "splat"))
-        row = {"scene": scene, "sfm_key": keys["sfm"][:12], "splat_key": keys["splat"][:12]}
+        capture, sfm, masks, splat = (store.load(n, keys[n])
+                                      for n in ("capture", "sfm", "masks", "splat"))
+        row = {"scene": scene, "sfm_key": keys["sfm"][:12], "masks_key": keys["masks"][:12],
+               "splat_key": keys["splat"][:12]}
         row.update(ev.sfm_errors(capture.arrays["cam_from_world"], sfm.arrays["cam_from_world"],
                                  sfm.arrays["registered"]))
         row["sfm_seconds"] = store.meta("sfm", keys["sfm"]).get("seconds")
         row["splat_seconds"] = store.meta("splat", keys["splat"]).get("seconds")
         for k in ("psnr_heldout", "ssim_heldout", "n_gaussians"):
             row[k] = splat.record.get(k)
+        if capture.record.get("synthetic", True) and "part_id" in capture.arrays:
+            row["field_relevance"] = ev.field_relevance(capture, sfm, masks, splat)
         rows.append(row)
     return rows
 
@@ -184,7 +189,10 @@ def fsr_cli(scenes=None, quick=False, store_path=None) -> dict:
 
 def parts_cli(scenes=None, quick=False, store_path=None) -> dict:
     result = _evaluation().parts(quick)
-    result.setdefault("lines", [f"see docs/results/parts.md"])
+    result["lines"] = [
+        f"{split:18s} {item:20s} P_En ours {d['ours']['P_En']:.3f} base {d['baseline']['P_En']:.3f}"
+        f"  MAE ours {d['ours']['MAE']:.3f} base {d['baseline']['MAE']:.3f}"
+        for split, data in result["sets"].items() for item, d in data["items"].items()]
     return result
 
 
@@ -208,6 +216,14 @@ def evaluate_all(store_path=None, scenes=None, quick=False, out: Path | None = N
                     + ev.markdown_table(rows, [("variant", "variant")] + [(f, f) for f in fields]
                                         + [("error", "note")]))
 
+    _say("eval parts (2D part localisation, ours vs baseline, alpha x gamma sweep)")
+    path = Path(out) if out else REPO / "docs" / "RESULTS.md"
+    parts = ev.parts(quick, figure_dir=path.parent)
+    sections.append("## 2D part localisation (Table I): HSE vs the GraspSplats baseline\n\n"
+                    + ev.parts_markdown(parts, f"blada eval parts{flag}")
+                    + "\n![alpha x gamma sweep](relevance_sweep_flashlight.png)\n\n"
+                    "![relevance maps, ours vs baseline](relevance_drill.png)\n")
+
     scene_rows = eval_scene_stages(store, scenes, quick)
     sections.append("## Scene stages: SfM pose errors and splat quality\n\nCommand: "
                     f"`blada eval all{flag}` (SfM errors after Sim(3) alignment to the renderer's "
@@ -219,6 +235,16 @@ def evaluate_all(store_path=None, scenes=None, quick=False, out: Path | None = N
                         ("psnr_heldout", "held-out PSNR (dB)"), ("ssim_heldout", "SSIM"),
                         ("n_gaussians", "Gaussians"), ("splat_seconds", "splat s"),
                         ("sfm_key", "sfm key"), ("splat_key", "splat key"), ("error", "error")]))
+    field_sections = [f"### {r['scene']} (masks {r['masks_key']}, splat {r['splat_key']})\n\n"
+                      + ev.field_relevance_markdown(r["field_relevance"])
+                      for r in scene_rows if r.get("field_relevance")]
+    if field_sections:
+        sections.append("## Part relevance of the rendered field vs the 2D teacher\n\n"
+                        "Command: `python -m stages.metrics.field_relevance --store STORE --scene "
+                        "S` (the same per scene inside `blada eval all`): the field's part "
+                        "features rendered at the splat's held-out views and scored with the "
+                        "teacher's heat function against the ground-truth part; target: within "
+                        "10 % of the teacher (issue 7).\n\n" + "\n".join(field_sections))
 
     lsr = eval_lsr(store, scenes, quick)
     rows = []
@@ -246,6 +272,5 @@ def evaluate_all(store_path=None, scenes=None, quick=False, out: Path | None = N
                         ("single_run_success", "sim stage verdict"), ("grasp_key", "grasp key"),
                         ("error", "error")]))
     sections.append(f"\nTotal evaluation time: {time.perf_counter() - started:.0f} s.\n")
-    path = Path(out) if out else REPO / "docs" / "RESULTS.md"
     path.write_text("\n\n".join(sections) + "\n")
     return path

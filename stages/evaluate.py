@@ -84,8 +84,45 @@ def lsr_variants() -> dict[str, tuple[str, ...]]:
     return dict(ABLATION_OVERRIDES)
 
 
-def parts(quick: bool) -> dict:
-    """The 2D part-localisation table (Table I), ours vs the GraspSplats baseline."""
-    from stages.metrics.parts import evaluate_parts
+def parts(quick: bool, figure_dir=None) -> dict:
+    """The 2D part-localisation table (Table I), ours vs the GraspSplats baseline, with the
+    alpha x gamma sweep; averaged over the committed head and any other training seeds'
+    heads found under .cache/perception/heads/. quick: one view of one held-out scene per
+    item (CI-sized). figure_dir: where the relevance and sweep pictures go (None: none)."""
+    from pathlib import Path
 
-    return evaluate_parts(**({"scenes_per_item": 1} if quick else {}))
+    from stages.metrics.parts import evaluate_parts
+    from stages.perception.dataset import CACHE, REPO
+
+    heads = [str(REPO / "data" / "perception" / "head.pt")]
+    heads += sorted(str(p) for p in (CACHE / "heads").glob("rseed*/head.pt"))
+    settings = ({"scenes_per_item": 1, "views": 3, "sets": ("heldout_scenes",)} if quick
+                else {"scenes_per_item": 2, "views": 2})
+    figures = {}
+    if figure_dir is not None:
+        figures = {"figure_path": str(Path(figure_dir) / "relevance_drill.png"),
+                   "sweep_png": str(Path(figure_dir) / "relevance_sweep_flashlight.png")}
+    return evaluate_parts(head_paths=heads, **settings, **figures)
+
+
+def parts_markdown(result: dict, command: str) -> str:
+    """The parts tables as a section of RESULTS.md (headings one level down)."""
+    from stages.metrics.parts import report_markdown
+
+    body = report_markdown(result, command).split("\n", 1)[1]
+    return "\n".join("#" + line if line.startswith("## ") else line for line in body.split("\n"))
+
+
+def field_relevance(capture, sfm, masks, splat) -> dict:
+    """Part relevance of the rendered field vs the 2D teacher on the splat's held-out views
+    (stages.metrics.field_relevance), from the four artifacts of one scene."""
+    from stages.metrics.field_relevance import field_relevance_table
+
+    return field_relevance_table(capture.arrays, capture.record, sfm.arrays, masks.arrays,
+                                 masks.record, splat.arrays)
+
+
+def field_relevance_markdown(result: dict) -> str:
+    from stages.metrics.field_relevance import table_markdown
+
+    return table_markdown(result)

@@ -26,6 +26,11 @@ class MasksParams:
 
     backend: Literal["builtin", "onnx", "oracle"] = "builtin"
     """Perception backend; `oracle` (ground-truth masks) is an ablation for synthetic scenes."""
+    features: Literal["hse", "baseline"] = "hse"
+    """Feature recipe of the builtin backend: `hse` (alpha select, context-padded mask-pooled
+    part crops, background zero) or `baseline`, the GraspSplats recipe on the same encoder
+    (plain box crops pasted into the box, no select, no padding, no background zeroing): the
+    "without HSE" ablation of the LSR table."""
     alpha: float = 0.1
     """Select threshold: a mask covering less than alpha of its object's box is part-level."""
     gamma: float = 0.4
@@ -95,7 +100,7 @@ def masks(capture: Artifact, params: MasksParams) -> Output:
     """Per-view object/part masks and feature maps (docs/CONTRACTS.md, masks)."""
     import torch
 
-    from stages.perception.features import hse_view
+    from stages.perception.features import baseline_view, hse_view
     from stages.perception.segment import SegmentParams, segment_view
 
     torch.set_num_threads(max(params.n_threads, 1))
@@ -136,6 +141,9 @@ def masks(capture: Artifact, params: MasksParams) -> Output:
             continue
         cands = segment_view(rgb[v], np.asarray(capture.arrays["depth"][v]),
                              np.asarray(capture.arrays["K"][v]), seg, seed=params.seed + v)
+        if params.features == "baseline":
+            views.append(baseline_view(encoder, rgb[v], cands, params.feature_stride))
+            continue
         views.append(hse_view(encoder, rgb[v], cands, params.alpha, params.gamma,
                               params.feature_stride))
     arrays = {
@@ -146,7 +154,7 @@ def masks(capture: Artifact, params: MasksParams) -> Output:
         "part_masks": np.stack([f.part_masks for f in views]).astype(np.int16),
     }
     record = {
-        "backend": params.backend, "alpha": params.alpha, "gamma": params.gamma,
+        "backend": params.backend, "features": params.features, "alpha": params.alpha, "gamma": params.gamma,
         "feature_stride": params.feature_stride, "head_key": key,
         "feature_dim": int(arrays["part_features"].shape[-1]),
         "objects_per_view": [f.n_objects for f in views],

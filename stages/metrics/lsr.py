@@ -352,9 +352,11 @@ def lsr_of_run(capture_record: dict, klp_record: dict, frame_record: dict,
 ABLATION_OVERRIDES: dict[str, tuple[str, ...]] = {
     "ours": (),
     "without_local_frame": ("frame.rule=gaussian_normal",),
+    "without_hse": ("masks.features=baseline",),
 }
-"""`blada run --set` overrides of each Table II variant. "without_hse" (baseline features) is
-a setting of the masks stage (its owner names it); add it here when it exists."""
+"""`blada run --set` overrides of each Table II variant: the frame from the Gaussian normal at
+p1 (as the published code does), and the GraspSplats feature recipe instead of HSE (masks and
+splat rerun on baseline features)."""
 
 
 def lsr_of_runs(runs: list[tuple[dict, dict, dict]], params: LsrParams = LsrParams()) -> dict:

@@ -31,6 +31,10 @@ class SplatParams:
     """Weight of the object-level feature head (L_obj)."""
     weight_part: float = 1.0
     """Weight of the part-level feature head (L_part)."""
+    weight_background: float = 0.5
+    """Background constraint of the distilled features: weight of the squared decoded norm
+    where a head's teacher map is zero (and of (norm - 1)^2 where it is a unit vector),
+    relative to that head's cosine loss; 0 = cosine on covered pixels only."""
     lambda_dense: float = 0.5
     """Weight lambda of the dense backbone (DINO-like) feature head (L_dense)."""
     lambda_dssim: float = 0.2

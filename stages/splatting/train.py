@@ -316,7 +316,17 @@ def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, exte
 
 
 def _feature_loss(latent_img, targets, v, decoder, p: SplatParams) -> torch.Tensor:
-    """Sum over heads of weight x (1 - cosine) on pixels whose target is non-zero."""
+    """Sum over heads of weight x [(1 - cosine) on pixels whose target is non-zero, plus
+    weight_background x (mean squared norm of the prediction where the target is zero +
+    mean squared norm error where it is not)].
+
+    The second term is the background constraint in 3D: the teacher maps are zero outside
+    every mask of a level, and without it the decoder is free to give the table and the
+    gaps between parts any feature (their relevance then rivals the parts'); the targets
+    are unit vectors, so the decoded norm learns "this pixel belongs to a region" (the norm
+    is matched on covered pixels too). Heads whose targets cover every pixel (dense) get the
+    cosine term only.
+    """
     total = torch.zeros((), device=latent_img.device)
     lat = latent_img.permute(2, 0, 1)[None]
     pooled_cache: dict[tuple[int, int], torch.Tensor] = {}
@@ -329,9 +339,14 @@ def _feature_loss(latent_img, targets, v, decoder, p: SplatParams) -> torch.Tens
         mask = target.norm(dim=1) > 0
         if not mask.any():
             continue
-        pred = decoder.heads[name](torch.relu(decoder.hidden(pooled_cache[(h, w)][mask])))
-        cos = F.cosine_similarity(pred, target[mask], dim=1, eps=1e-8)
-        total = total + _head_weight(name, p) * (1 - cos).mean()
+        pred = decoder.heads[name](torch.relu(decoder.hidden(pooled_cache[(h, w)])))
+        cos = F.cosine_similarity(pred[mask], target[mask], dim=1, eps=1e-8)
+        loss = (1 - cos).mean()
+        if p.weight_background > 0 and (~mask).any():
+            norm2 = (pred * pred).sum(dim=1)
+            fg_norm_err = norm2[mask].sqrt() - target[mask].norm(dim=1)
+            loss = loss + p.weight_background * (norm2[~mask].mean() + fg_norm_err.square().mean())
+        total = total + _head_weight(name, p) * loss
     return total
 
 
