@@ -90,7 +90,11 @@ def test_make_eval_on_the_reduced_benchmark(drill_store, tmp_path):
                           capture_output=True, text=True, timeout=3600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     text = out.read_text()
-    for heading in ("Language reasoning accuracy", "SfM pose errors", "Localisation success rate",
-                    "Functional success rate"):
+    for heading in ("Language reasoning accuracy", "2D part localisation", "alpha \\ gamma",
+                    "SfM pose errors", "rendered field vs the 2D teacher",
+                    "Localisation success rate", "Functional success rate"):
         assert heading in text
-    assert "drill" in text and "without_local_frame" in text
+    assert "drill" in text and "without_local_frame" in text and "without_hse" in text
+    # the part table scores every Table I item, and its pictures land next to the file
+    assert all(item in text for item in ("hammer handle", "drill button", "valve head"))
+    assert (tmp_path / "relevance_sweep_flashlight.png").stat().st_size > 0
