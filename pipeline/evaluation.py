@@ -154,6 +154,11 @@ def eval_scene_stages(store: Store, scenes, quick: bool) -> list[dict]:
     return rows
 
 
+LLM_EVERY = 4
+"""The local LLM takes ~5-12 s per instruction on 2 cores: make eval scores it on every 4th
+row of the test set (a fixed subset; the kb backend is scored on every row)."""
+
+
 def eval_lra(quick: bool) -> dict:
     ev = _evaluation()
     path = REPO / "data" / "eval" / "instructions.csv"
@@ -161,7 +166,7 @@ def eval_lra(quick: bool) -> dict:
     if not quick:
         for name, use_kb in (("llm_kb", True), ("llm_no_kb", False)):
             try:
-                out[name] = ev.lra(path, backend="llm", use_kb=use_kb)
+                out[name] = ev.lra(path, backend="llm", use_kb=use_kb, every=LLM_EVERY)
             except BladaError as exc:
                 out[name] = {"error": str(exc)}
     return out
@@ -212,11 +217,13 @@ def evaluate_all(store_path=None, scenes=None, quick=False, out: Path | None = N
 
     lra = eval_lra(quick)
     fields = ("g_a", "g_t", "g_f", "g_r", "tau", "kappa", "mean")
-    rows = [{"variant": name, **r.get("fields", {}), "mean": r.get("mean"),
+    rows = [{"variant": name, "n": r.get("n"), **r.get("fields", {}), "mean": r.get("mean"),
              "error": r.get("error")} for name, r in lra.items()]
     sections.append("## Language reasoning accuracy (LRA)\n\nCommand: `blada eval lra "
-                    "data/eval/instructions.csv [--backend llm [--no-kb]]`\n\n"
-                    + ev.markdown_table(rows, [("variant", "variant")] + [(f, f) for f in fields]
+                    "data/eval/instructions.csv [--backend llm [--no-kb]]`; the llm rows on "
+                    f"every {LLM_EVERY}th row (n)\n\n"
+                    + ev.markdown_table(rows, [("variant", "variant"), ("n", "n")]
+                                        + [(f, f) for f in fields]
                                         + [("error", "note")]))
 
     _say("eval parts (2D part localisation, ours vs baseline, alpha x gamma sweep)")

@@ -70,11 +70,24 @@ def markdown_table(rows: list[dict], columns: list[tuple[str, str]]) -> str:
     return "\n".join([head, rule, *body])
 
 
-def lra(csv_path, backend: str, use_kb: bool) -> dict:
-    """Per-field language reasoning accuracy of the klp parser on a labelled CSV."""
+def lra(csv_path, backend: str, use_kb: bool, every: int = 1) -> dict:
+    """Per-field language reasoning accuracy of the klp parser on a labelled CSV, on every
+    `every`-th row (rows 0, every, 2 every, ...: a fixed subset for slow backends)."""
+    import csv
+    import tempfile
+    from pathlib import Path
+
     from stages.language import evaluate_lra
 
-    return evaluate_lra(csv_path, backend=backend, use_kb=use_kb)
+    if every <= 1:
+        return evaluate_lra(csv_path, backend=backend, use_kb=use_kb)
+    with open(csv_path, newline="") as f:
+        rows = list(csv.reader(f))
+    with tempfile.TemporaryDirectory() as tmp:
+        subset = Path(tmp) / f"{Path(csv_path).stem}_every{every}.csv"
+        with open(subset, "w", newline="") as f:
+            csv.writer(f).writerows([rows[0]] + rows[1:][::every])
+        return evaluate_lra(subset, backend=backend, use_kb=use_kb)
 
 
 def lsr_variants() -> dict[str, tuple[str, ...]]:
