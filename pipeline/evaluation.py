@@ -97,6 +97,10 @@ def eval_lsr(store: Store, scenes, quick: bool) -> dict:
             ok = sum(1 for t in table.get("trials", []) if t.get("success"))
             table["mean_over_all_tasks"] = ok / total
         table["keys"] = [r.get("frame_key") for r in rows if r.get("frame_key")]
+        done = [r for r in rows if r.get("frame_key")]
+        if len(done) == len(table.get("trials", [])):   # one trial per run, in run order
+            for trial, r in zip(table["trials"], done):
+                trial.update(scene=r["scene"], frame_key=r["frame_key"])
         out[variant] = table
     return out
 
@@ -269,9 +273,10 @@ def evaluate_all(store_path=None, scenes=None, quick=False, out: Path | None = N
                                ("n", "tasks")]))
     trial_rows = [dict(t, variant="ours") for t in lsr["ours"].get("trials", [])]
     sections.append(ev.markdown_table(trial_rows, [
-        ("tool", "tool"), ("g_a", "g_a"), ("kappa", "kappa"), ("tau", "tau"),
+        ("scene", "scene"), ("tool", "tool"), ("g_a", "g_a"), ("kappa", "kappa"), ("tau", "tau"),
         ("success", "success"), ("p1_distance_m", "p1 dist (m)"),
-        ("z_error_deg", "z err (deg)"), ("y_error_deg", "y err (deg)")]))
+        ("z_error_deg", "z err (deg)"), ("y_error_deg", "y err (deg)"),
+        ("frame_key", "frame key")]))
 
     fsr = eval_fsr(store, scenes, quick)
     sections.append("## Functional success rate (FSR) of the pipeline's own grasps\n\nCommand: "
