@@ -53,12 +53,9 @@ def main() -> None:
     from stages.language import evaluate_lra
 
     if args.every > 1:
-        rows = list(csv.reader(Path(args.csv).open(newline="")))
-        subset = REPO / ".cache" / "klp" / f"{Path(args.csv).stem}_every{args.every}.csv"
-        subset.parent.mkdir(parents=True, exist_ok=True)
-        with subset.open("w", newline="") as f:
-            csv.writer(f).writerows([rows[0]] + rows[1:][::args.every])
-        args.csv = str(subset)
+        from stages.evaluate import row_subset
+
+        args.csv = str(row_subset(args.csv, args.every, REPO / ".cache" / "klp"))
     result = {"csv": args.csv, "every": args.every}
     variants = args.lra or ["kb"]
     if "kb" in variants:

@@ -70,24 +70,32 @@ def markdown_table(rows: list[dict], columns: list[tuple[str, str]]) -> str:
     return "\n".join([head, rule, *body])
 
 
+def row_subset(csv_path, every: int, folder) -> "Path":
+    """Write rows 0, every, 2 every, ... of a labelled CSV (header kept) to
+    folder/<stem>_every<every>.csv and return that path: a fixed subset for slow backends."""
+    import csv
+    from pathlib import Path
+
+    with open(csv_path, newline="") as f:
+        rows = list(csv.reader(f))
+    subset = Path(folder) / f"{Path(csv_path).stem}_every{every}.csv"
+    subset.parent.mkdir(parents=True, exist_ok=True)
+    with open(subset, "w", newline="") as f:
+        csv.writer(f).writerows([rows[0]] + rows[1:][::every])
+    return subset
+
+
 def lra(csv_path, backend: str, use_kb: bool, every: int = 1) -> dict:
     """Per-field language reasoning accuracy of the klp parser on a labelled CSV, on every
-    `every`-th row (rows 0, every, 2 every, ...: a fixed subset for slow backends)."""
-    import csv
+    `every`-th row (row_subset)."""
     import tempfile
-    from pathlib import Path
 
     from stages.language import evaluate_lra
 
     if every <= 1:
         return evaluate_lra(csv_path, backend=backend, use_kb=use_kb)
-    with open(csv_path, newline="") as f:
-        rows = list(csv.reader(f))
     with tempfile.TemporaryDirectory() as tmp:
-        subset = Path(tmp) / f"{Path(csv_path).stem}_every{every}.csv"
-        with open(subset, "w", newline="") as f:
-            csv.writer(f).writerows([rows[0]] + rows[1:][::every])
-        return evaluate_lra(subset, backend=backend, use_kb=use_kb)
+        return evaluate_lra(row_subset(csv_path, every, tmp), backend=backend, use_kb=use_kb)
 
 
 def lsr_variants() -> dict[str, tuple[str, ...]]:
@@ -100,8 +108,8 @@ def lsr_variants() -> dict[str, tuple[str, ...]]:
 def parts(quick: bool, figure_dir=None) -> dict:
     """The 2D part-localisation table (Table I), ours vs the GraspSplats baseline, with the
     alpha x gamma sweep; averaged over the committed head and any other training seeds'
-    heads found under .cache/perception/heads/. quick: one view of one held-out scene per
-    item (CI-sized). figure_dir: where the relevance and sweep pictures go (None: none)."""
+    heads found under .cache/perception/heads/. quick: three views of one held-out scene
+    per item (CI-sized). figure_dir: where the relevance and sweep pictures go (None: none)."""
     from pathlib import Path
 
     from stages.metrics.parts import evaluate_parts
