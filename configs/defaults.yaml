@@ -107,6 +107,7 @@ query:  # read by stage `query` (stages.query)
   part_min_points: 8  # DBSCAN core count of the part's Gaussians (published: 15, for GPU splats with ~10x our Gaussians; a mug handle of our 30k-Gaussian fields has ~30).
   min_opacity: 0.1  # Gaussians less opaque than this are ignored (floaters), in [0, 1].
   cluster_score: sum  # How a cluster's confidence is computed from its members' relevance.
+  object_ranking: vocabulary  # How the tool's clusters are ranked. "canonical": by their relevance against the canonical negatives (LERF). "vocabulary": against those and the names of the knowledge base's other tools, so the winner is the region that prefers this tool's name to every other tool's (a lying bottle in the clutter scene scored 0.8-0.9 against the canonical negatives for every tool name and won every query). The clusters' extent is the same.
   table_clearance_m: 0.005  # Gaussians lower than this above the table plane (table frame z = 0) are the table or below it and never part of a tool, metres. Table Gaussians next to a tool take on its features in training (their pixels carry no feature target) and would join its cluster.
 
 frame:  # read by stage `frame` (stages.frame)

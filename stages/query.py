@@ -47,6 +47,12 @@ class QueryParams:
     """Gaussians less opaque than this are ignored (floaters), in [0, 1]."""
     cluster_score: Literal["sum", "mean", "max"] = "sum"
     """How a cluster's confidence is computed from its members' relevance."""
+    object_ranking: Literal["vocabulary", "canonical"] = "vocabulary"
+    """How the tool's clusters are ranked. "canonical": by their relevance against the
+    canonical negatives (LERF). "vocabulary": against those and the names of the knowledge
+    base's other tools, so the winner is the region that prefers this tool's name to every
+    other tool's (a lying bottle in the clutter scene scored 0.8-0.9 against the canonical
+    negatives for every tool name and won every query). The clusters' extent is the same."""
     table_clearance_m: float = 0.005
     """Gaussians lower than this above the table plane (table frame z = 0) are the table or
     below it and never part of a tool, metres. Table Gaussians next to a tool take on its
@@ -139,11 +145,15 @@ def query(splat: Artifact, klp: Artifact, params: QueryParams) -> Output:
 
     texts = [text_of(tool), text_of(g_a), *CANONICAL_NEGATIVES]
     emb = encode_texts(texts)
+    other_tools = ([n for n in _kb_tool_names() if n != tool]
+                   if params.object_ranking == "vocabulary" else [])
+    other_emb = encode_texts([text_of(n) for n in other_tools]) if other_tools else None
     opacity = np.asarray(splat.arrays["opacity_logits"]).reshape(-1)
     above_table = means[:, 2] >= params.table_clearance_m
     try:
         found = locate_part(means, object_features, part_features, emb[0], emb[1],
-                            emb[2:], opacity, params.locate(), valid=above_table)
+                            emb[2:], opacity, params.locate(), valid=above_table,
+                            other_tool_embeddings=other_emb)
     except NotLocated as exc:
         names = _kb_tool_names()
         supported = supported_tools(means, object_features, names,
@@ -172,6 +182,7 @@ def query(splat: Artifact, klp: Artifact, params: QueryParams) -> Output:
         "n_part": int(len(found.part_index)),
         "object_confidence": found.object_confidence, "part_confidence": found.part_confidence,
         "object_clusters": found.object_clusters, "part_clusters": found.part_clusters,
+        "ranked_against_tools": other_tools,
         "object_centroid": means[found.object_index].mean(axis=0).tolist(),
         "decode_seconds": decoded_s, "locate_seconds": located_s,
     }

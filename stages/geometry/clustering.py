@@ -67,18 +67,22 @@ def dbscan_labels_reference(points: np.ndarray, eps_m: float, min_points: int) -
 
 
 def clusters_by_confidence(points: np.ndarray, scores: np.ndarray, eps_m: float,
-                           min_points: int, score: ClusterScore = "sum") -> list[Cluster]:
+                           min_points: int, score: ClusterScore = "sum",
+                           rank_scores: np.ndarray | None = None) -> list[Cluster]:
     """All DBSCAN clusters of points [N, 3] with relevance scores [N], most confident first.
 
     ``score`` says how a cluster's confidence is computed from its members' relevance: "sum"
     favours large confident regions (robust to a few stray Gaussians), "mean" the purest.
+    rank_scores: [N] scores the confidence is computed from instead of ``scores`` (a
+    stricter relevance that ranks the clusters without changing their extent), or None.
     """
     labels = dbscan_labels(points, eps_m, min_points)
     reduce = {"sum": np.sum, "mean": np.mean, "max": np.max}[score]
+    ranked = scores if rank_scores is None else rank_scores
     out = []
     for label in np.unique(labels[labels >= 0]):
         index = np.flatnonzero(labels == label)
-        out.append(Cluster(index=index, confidence=float(reduce(scores[index])),
+        out.append(Cluster(index=index, confidence=float(reduce(ranked[index])),
                            centroid=points[index].mean(axis=0)))
     return sorted(out, key=lambda c: (-c.confidence, -len(c.index)))
 

@@ -89,7 +89,8 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
                 tool_embedding: np.ndarray, part_embedding: np.ndarray,
                 negative_embeddings: np.ndarray, opacity_logits: np.ndarray | None = None,
                 params: LocateParams = LocateParams(),
-                valid: np.ndarray | None = None) -> Located:
+                valid: np.ndarray | None = None,
+                other_tool_embeddings: np.ndarray | None = None) -> Located:
     """Locate the functional part of a tool among N Gaussians.
 
     means: [N, 3] m; object_features: [N, D] decoded features; part_features: [N, D], or a
@@ -97,6 +98,11 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
     tool_embedding / part_embedding: [D] text embeddings of the tool name and of g_a;
     negative_embeddings: [K, D] canonical negatives; opacity_logits: [N] or None;
     valid: [N] bool, Gaussians that may belong to a tool (e.g. above the table), or None.
+    other_tool_embeddings: [T, D] names of the other tools the vocabulary knows, or None. The
+    tool's clusters are still cut by the relevance against the canonical negatives, but
+    ranked by the relevance against those negatives and these names together: a region that
+    scores high for any query (its features merely unlike "object", "stuff", ...) no longer
+    wins over the one that prefers this tool's name to every other tool's.
     Raises NotLocated when a level has no cluster.
     """
     means = np.asarray(means, dtype=np.float64)
@@ -109,8 +115,12 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
     obj_rel = np.where(keep, obj_rel, 0.0).astype(np.float32)
     candidates = np.flatnonzero(obj_rel >= p.object_threshold)
     best_obj = float(obj_rel.max()) if n else 0.0
+    rank = None
+    if other_tool_embeddings is not None and len(other_tool_embeddings) and len(candidates):
+        rank = relevance(object_features[candidates], tool_embedding,
+                         np.vstack([negative_embeddings, other_tool_embeddings]), p.temperature)
     clusters = clusters_by_confidence(means[candidates], obj_rel[candidates], p.object_eps_m,
-                                      p.object_min_points, p.cluster_score)
+                                      p.object_min_points, p.cluster_score, rank_scores=rank)
     if not clusters:
         raise NotLocated("object", best_obj,
                          f"no tool cluster: best tool relevance {best_obj:.3f} with "

@@ -115,3 +115,29 @@ def test_table_gaussians_with_bled_tool_features_are_kept_out(scene):
     assert not np.any(clean.object_index >= len(scene["means"]))
     trigger = scene["means"][scene["part"] == "drill_button"]
     assert np.min(np.linalg.norm(trigger - clean.p1, axis=1)) < 0.005
+
+
+def test_vocabulary_ranking_keeps_a_region_unlike_the_negatives_from_winning(scene):
+    """A large region whose features are unlike every canonical negative scores high for any
+    query (LERF relevance is only relative to the negatives); ranked against the other tools'
+    names as well, the tool that prefers the queried name wins."""
+    emb = scene["emb"]
+    rng = np.random.default_rng(11)
+    n_blob = int(1.5 * np.sum(scene["obj"] == "drill"))
+    blob = np.column_stack([rng.uniform(-0.35, -0.25, n_blob), rng.uniform(-0.05, 0.05, n_blob),
+                            rng.uniform(0.01, 0.06, n_blob)])
+    generic = scene["negatives"].mean(axis=0)
+    blob_feat = _unit(emb["knife"] - generic / np.linalg.norm(generic)
+                      + 0.3 * rng.normal(size=(n_blob, D)) / np.sqrt(D)).astype(np.float32)
+    means = np.vstack([scene["means"], blob])
+    obj_feat = np.vstack([scene["obj_feat"], blob_feat])
+    part_feat = np.vstack([scene["part_feat"], blob_feat])
+    args = (means, obj_feat, part_feat, emb["drill"], emb["drill_button"], scene["negatives"])
+    canonical = locate_part(*args)
+    assert np.all(canonical.object_index >= len(scene["means"]))          # the blob won
+    ranked = locate_part(*args, other_tool_embeddings=np.stack([emb["hammer"], emb["knife"]]))
+    assert np.mean(scene["obj"][ranked.object_index[ranked.object_index < len(scene["means"])]]
+                   == "drill") > 0.99
+    assert np.all(ranked.object_index < len(scene["means"]))
+    trigger = scene["means"][scene["part"] == "drill_button"]
+    assert np.min(np.linalg.norm(trigger - ranked.p1, axis=1)) < 0.005
