@@ -1,0 +1,69 @@
+"""The placement search tool (stages/hand/placement_search.py) on a tiny budget."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from stages.hand.execute import hand_base_pose
+from stages.hand.library import CTRL_HIGH, CTRL_LOW
+from stages.hand.placement_search import (SearchParams, calibration_entry, current_placement,
+                                          load_case, perturb, placement_in_place, search)
+from stages.hand.templates import wrist_from_hand_base
+
+TINY = SearchParams(candidates=2, local=1, trials=1, seed=3)
+
+
+@pytest.fixture(scope="module")
+def hammer():
+    return load_case("hold_hammer")
+
+
+def test_a_tiny_search_is_no_worse_than_its_start_and_deterministic(hammer):
+    first = search(hammer, [current_placement(hammer)], TINY, progress=False)
+    again = search(hammer, [current_placement(hammer)], TINY, progress=False)
+    assert len(first.scores) == 1 + TINY.candidates + TINY.local
+    assert first.best.score >= first.start.score
+    assert np.array_equal(first.best.world_from_hand_base, again.best.world_from_hand_base)
+    assert np.array_equal(first.best.J, again.best.J) and first.scores == again.scores
+    other = search(hammer, [current_placement(hammer)], SearchParams(candidates=1, local=0,
+                                                                     trials=1, seed=4),
+                   progress=False)
+    assert other.scores[0] == first.scores[0]  # the start is scored on the same trials
+
+
+def test_candidates_stay_in_their_ranges(hammer):
+    start = current_placement(hammer)
+    rng = np.random.default_rng(0)
+    params = SearchParams(shift_m=0.02, turn_deg=15.0, joint_rad=0.3)
+    p1 = hammer.p1
+    for _ in range(50):
+        cand = perturb(hammer, start, rng, params)
+        assert np.all(cand.J >= CTRL_LOW) and np.all(cand.J <= CTRL_HIGH)
+        assert np.all(np.abs(cand.J - start.J) <= 0.3 + 1e-9)
+        rot = cand.world_from_hand_base[:3, :3] @ start.world_from_hand_base[:3, :3].T
+        angle = np.degrees(np.arccos(np.clip((np.trace(rot) - 1) / 2, -1, 1)))
+        assert angle <= 15.0 + 1e-6
+        # a turn about p1 plus a shift of at most 2 cm per wrist axis
+        moved = p1 + rot @ (start.world_from_hand_base[:3, 3] - p1)
+        assert np.linalg.norm(cand.world_from_hand_base[:3, 3] - moved) <= np.sqrt(3) * 0.02 + 1e-9
+
+
+def test_the_candidate_placement_is_executed_and_then_removed(hammer):
+    g = hammer.grasp
+    before = wrist_from_hand_base(g["grasp_type"], "none", g["part"])
+    target = hand_base_pose(g).copy()
+    target[:3, 3] += [0.0, 0.0, 0.05]
+    with placement_in_place(hammer, target):
+        assert np.allclose(hand_base_pose(g), target)
+    assert np.array_equal(wrist_from_hand_base(g["grasp_type"], "none", g["part"]), before)
+
+
+def test_the_calibration_entry_reproduces_the_placement(hammer):
+    from stages.hand.calibrate import wrist_from_points
+    from stages.hand.templates import hand_template
+
+    start = current_placement(hammer)
+    entry = calibration_entry(hammer, start, "test")
+    wrist = wrist_from_points(np.asarray(entry["p1"]), np.asarray(entry["local_frame"]),
+                              hand_template("grasptype_2", "none"))
+    assert np.allclose(wrist, hammer.world_from_wrist, atol=1e-5)
