@@ -154,8 +154,8 @@ def masks(capture: Artifact, params: MasksParams) -> Output:
         "part_masks": np.stack([f.part_masks for f in views]).astype(np.int16),
     }
     record = {
-        "backend": params.backend, "features": params.features, "alpha": params.alpha, "gamma": params.gamma,
-        "feature_stride": params.feature_stride, "head_key": key,
+        "backend": params.backend, "features": params.features, "alpha": params.alpha,
+        "gamma": params.gamma, "feature_stride": params.feature_stride, "head_key": key,
         "feature_dim": int(arrays["part_features"].shape[-1]),
         "objects_per_view": [f.n_objects for f in views],
         "parts_per_view": [f.n_parts for f in views],

@@ -21,7 +21,7 @@ import torch.nn.functional as F
 from scipy.spatial import cKDTree
 from tqdm import tqdm
 
-from .metrics import psnr, ssim
+from .metrics import psnr, ssim, ssim_target_moments
 from .params import SplatParams
 from .rasterize import rasterize, resolve_backend
 
@@ -259,7 +259,9 @@ def _render(gauss, cfw, K, width, height, p: SplatParams, meta=False):
 
 def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, extent, train_views,
               width, height, gen, rng):
-    targets = {k: torch.from_numpy(np.asarray(v)) for k, v in (feature_maps or {}).items()}
+    targets = _FeatureTargets({k: torch.from_numpy(np.asarray(v))
+                               for k, v in (feature_maps or {}).items()})
+    view_targets: dict[int, tuple] = {}
     device = gauss["means"].device
     cfw_t = torch.tensor(cam_from_world, dtype=torch.float32, device=device)
     K_t = torch.tensor(K, dtype=torch.float32, device=device)
@@ -282,12 +284,16 @@ def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, exte
         means2d = meta["means2d"]
         if means2d is not None and means2d.requires_grad:
             means2d.retain_grad()
-        gt = torch.from_numpy(rgb[v]).to(device).float() / 255.0
+        if v not in view_targets:                  # constant per view: computed once
+            gt = torch.from_numpy(rgb[v]).to(device).float() / 255.0
+            view_targets[v] = (gt, ssim_target_moments(gt))
+        gt, gt_moments = view_targets[v]
         pred = image[..., :3] + (1.0 - alpha)[..., None] * p.background
         l1 = torch.abs(pred - gt).mean()
-        loss = (1 - p.lambda_dssim) * l1 + p.lambda_dssim * (1 - ssim(pred, gt))
+        d_ssim = 1 - ssim(pred, gt, target_moments=gt_moments)
+        loss = (1 - p.lambda_dssim) * l1 + p.lambda_dssim * d_ssim
         feat_loss = torch.zeros((), device=device)
-        if targets:
+        if targets.maps:
             feat_loss = _feature_loss(image[..., 3:], targets, v, decoder, p)
             loss = loss + p.weight_features * feat_loss
         opt.zero_grad(set_to_none=True)
@@ -296,9 +302,9 @@ def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, exte
         if means2d is not None and means2d.grad is not None:
             with torch.no_grad():
                 g = means2d.grad.reshape(-1, 2) * ndc_from_px
-                vis = meta["visible"].reshape(-1).to(device)
-                grad_sum[vis] += g.norm(dim=1)[vis]
-                grad_count[vis] += 1
+                # an unseen Gaussian's screen gradient is zero: no masked writes needed
+                grad_sum += g.norm(dim=1)
+                grad_count += meta["visible"].reshape(-1).to(device)
         with torch.no_grad():
             gauss["quats"].data = F.normalize(gauss["quats"].data, dim=1)
         score = psnr(pred.detach(), gt)
@@ -315,7 +321,39 @@ def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, exte
     return gauss, curve
 
 
-def _feature_loss(latent_img, targets, v, decoder, p: SplatParams) -> torch.Tensor:
+class _FeatureTargets:
+    """The teacher's feature maps {head: [V, h, w, D]} with, per (head, view), the rows the
+    loss needs (computed on first use): the mask of pixels with a target [h*w] bool, their
+    targets [M, D] float32 and norms [M]. Views repeat every epoch; the maps do not change."""
+
+    def __init__(self, maps: dict[str, torch.Tensor]):
+        self.maps = maps
+        self._rows: dict[tuple[str, int], tuple[torch.Tensor, torch.Tensor, torch.Tensor]] = {}
+
+    def shape(self, name: str) -> tuple[int, int]:
+        return tuple(self.maps[name].shape[1:3])
+
+    def rows(self, name: str, v: int, device) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        if (name, v) not in self._rows:
+            target = self.maps[name][v].to(device).float()
+            target = target.reshape(-1, target.shape[-1])
+            norm = target.norm(dim=1)
+            mask = norm > 0
+            self._rows[(name, v)] = (mask, target[mask].contiguous(), norm[mask])
+        return self._rows[(name, v)]
+
+
+def _pool_to(image: torch.Tensor, h: int, w: int) -> torch.Tensor:
+    """Area mean of image [H, W, C] down to [h * w, C] (rows in row-major pixel order): the
+    adaptive average pool, as a reshape-mean when h and w divide the image (no transposes)."""
+    height, width, c = image.shape
+    if height % h == 0 and width % w == 0:
+        return image.reshape(h, height // h, w, width // w, c).mean(dim=(1, 3)).reshape(h * w, c)
+    pooled = F.adaptive_avg_pool2d(image.permute(2, 0, 1)[None], (h, w))[0]
+    return pooled.permute(1, 2, 0).reshape(h * w, c)
+
+
+def _feature_loss(latent_img, targets: _FeatureTargets, v, decoder, p: SplatParams) -> torch.Tensor:
     """Sum over heads of weight x [(1 - cosine) on pixels whose target is non-zero, plus
     weight_background x (mean squared norm of the prediction where the target is zero +
     mean squared norm error where it is not)].
@@ -326,26 +364,39 @@ def _feature_loss(latent_img, targets, v, decoder, p: SplatParams) -> torch.Tens
     are unit vectors, so the decoded norm learns "this pixel belongs to a region" (the norm
     is matched on covered pixels too). Heads whose targets cover every pixel (dense) get the
     cosine term only.
+
+    Each head is linear on the shared hidden layer h [P, H] (pred = h W^T + b, W [D, H]),
+    so pred . t = h . (t W) + t . b and |pred|^2 = h^T (W^T W) h + 2 h . (W^T b) + b . b:
+    the loss never forms pred [P, D] (D = 384 >> H = 64), the same values at a fraction of
+    the cost (docs/benchmarks/splat.md).
     """
     total = torch.zeros((), device=latent_img.device)
-    lat = latent_img.permute(2, 0, 1)[None]
-    pooled_cache: dict[tuple[int, int], torch.Tensor] = {}
-    for name, maps in targets.items():
-        target = maps[v].to(latent_img.device).float()
-        h, w = target.shape[:2]
-        if (h, w) not in pooled_cache:
-            pooled_cache[(h, w)] = F.adaptive_avg_pool2d(lat, (h, w))[0].permute(1, 2, 0).reshape(h * w, -1)
-        target = target.reshape(h * w, -1)
-        mask = target.norm(dim=1) > 0
-        if not mask.any():
+    hidden_cache: dict[tuple[int, int], torch.Tensor] = {}
+    for name in targets.maps:
+        mask, target, target_norm = targets.rows(name, v, latent_img.device)
+        if not len(target):
             continue
-        pred = decoder.heads[name](torch.relu(decoder.hidden(pooled_cache[(h, w)])))
-        cos = F.cosine_similarity(pred[mask], target[mask], dim=1, eps=1e-8)
+        h, w = targets.shape(name)
+        if (h, w) not in hidden_cache:
+            hidden_cache[(h, w)] = torch.relu(decoder.hidden(_pool_to(latent_img, h, w)))
+        hidden = hidden_cache[(h, w)]
+        head = decoder.heads[name]
+        weight, bias = head.weight, head.bias
+        gram, weight_bias = weight.T @ weight, weight.T @ bias
+
+        def squared_norm(rows: torch.Tensor) -> torch.Tensor:
+            return (((rows @ gram) * rows).sum(1) + 2.0 * rows @ weight_bias
+                     + bias @ bias).clamp(min=0.0)
+
+        covered = hidden[mask]
+        dot = (covered * (target @ weight)).sum(1) + target @ bias
+        pred_norm = squared_norm(covered).clamp(min=1e-16).sqrt()
+        cos = dot / (pred_norm * target_norm).clamp(min=1e-8)
         loss = (1 - cos).mean()
-        if p.weight_background > 0 and (~mask).any():
-            norm2 = (pred * pred).sum(dim=1)
-            fg_norm_err = norm2[mask].sqrt() - target[mask].norm(dim=1)
-            loss = loss + p.weight_background * (norm2[~mask].mean() + fg_norm_err.square().mean())
+        if p.weight_background > 0 and not bool(mask.all()):
+            background = squared_norm(hidden[~mask]).mean()
+            loss = loss + p.weight_background * (background
+                                                 + (pred_norm - target_norm).square().mean())
         total = total + _head_weight(name, p) * loss
     return total
 
