@@ -115,6 +115,9 @@ def main() -> None:
     rng = np.random.default_rng(1)
     lat, w = decoder_for(obj_lab, part_lab, emb, args.latent_dim, args.hidden, rng)
     negatives = np.stack([emb[w_] for w_ in CANONICAL_NEGATIVES])
+    # the stage ranks the tool's clusters against the knowledge base's other tools too
+    from stages.query import _kb_tool_names, text_of
+    others = encode_texts([text_of(n) for n in _kb_tool_names() if n != "drill"])
     params = LocateParams()
     only = lambda head: {k: v for k, v in w.items()  # noqa: E731
                          if not k.startswith("heads.") or k.startswith(f"heads.{head}.")}
@@ -122,13 +125,14 @@ def main() -> None:
     def stage_path():                       # what the query stage does with this decoder
         heads = factorised_heads(lat, w)
         return locate_part(means, heads["object"], heads["part"], emb["drill"],
-                           emb["drill button"], negatives, None, params)
+                           emb["drill button"], negatives, None, params,
+                           other_tool_embeddings=others)
 
     def dense_path():                       # decode [N, 384] object features, part for the tool
         obj = decode_features(lat, only("object"))["object"]
         part = lambda i: decode_features(lat[i], only("part"))["part"]  # noqa: E731
         return locate_part(means, obj, part, emb["drill"], emb["drill button"], negatives,
-                           None, params)
+                           None, params, other_tool_embeddings=others)
 
     found = stage_path()
     dense = dense_path()
