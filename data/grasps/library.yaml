@@ -85,7 +85,8 @@ grasp_types:
     tool_use: false
     functional_finger: none
     preshape: [1.30, 0.00, 0.00, 0.00, 0.00, 0.00]
-    targets: [1.30, 0.30, 0.95, 0.95, 0.95, 0.95]
+    # calibrated with the placement on the library bottle (stages/hand/calibrate.py)
+    targets: [1.1002, 0.0442, 0.9115, 1.34, 1.2518, 1.203]
     tighten: [thumb_pitch, index, middle, ring, little]
     press: null
   grasptype_8:
