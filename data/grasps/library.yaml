@@ -86,7 +86,7 @@ grasp_types:
     functional_finger: none
     preshape: [1.30, 0.00, 0.00, 0.00, 0.00, 0.00]
     # calibrated with the placement on the library bottle (stages/hand/calibrate.py)
-    targets: [1.1002, 0.0442, 0.9115, 1.34, 1.2518, 1.203]
+    targets: [1.0063, 0.0492, 0.8634, 1.3062, 1.2244, 1.3398]
     tighten: [thumb_pitch, index, middle, ring, little]
     press: null
   grasptype_8:

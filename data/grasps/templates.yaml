@@ -1265,18 +1265,18 @@ templates:
         - 1.0
       calibrated:
         wrist_from_hand_base:
-        - - -0.06916
-          - 0.984993
-          - 0.158132
-          - -0.017076
-        - - -0.04262
-          - 0.155449
-          - -0.986924
-          - -0.128389
-        - - -0.996695
-          - -0.074995
-          - 0.03123
-          - 0.093268
+        - - -0.056324
+          - 0.994717
+          - 0.085824
+          - -0.033904
+        - - -0.055158
+          - 0.082728
+          - -0.995044
+          - -0.128731
+        - - -0.996888
+          - -0.060778
+          - 0.050207
+          - 0.101206
         - - 0.0
           - 0.0
           - 0.0
@@ -1284,11 +1284,12 @@ templates:
         source: 'library bottle upright at the origin, ideal hold keypoint (p1 on
           the body''s side facing the approach, combination_case(''hold'', ''bottle''));
           stages.hand.placement_search: a power seed (--start power, 12 seeds) then
-          random 100 x 1 trial (turns 20 deg, shifts 2 cm), then three local rounds
-          (--candidates 60/40/40 --local 60/60/50, 3/4/8 jittered trials, trial seeds
-          1/1/3, turns 12/8/8 deg, shifts 15/10/12 mm, J +-0.3/0.2/0.25): 5/8 held
-          and kept under six gravity directions in the last round; palm on the side,
-          index-little line along the bottle''s axis, fingers wrapped around it'
+          random 100 x 1 trial (turns 20 deg, shifts 2 cm), then four local rounds
+          (--candidates 60/40/40/30 --local 60/60/50/40, 3/4/8/10 jittered trials,
+          trial seeds 1/1/3/4, turns 12/8/8/6 deg, shifts 15/10/12/8 mm, J +-0.3/0.2/0.25/0.15):
+          5/10 held and kept under six gravity directions in the last round; palm
+          on the side, index-little line along the bottle''s axis, fingers wrapped
+          around it'
   grasptype_8:
     thumb:
       L12: 0.05543
