@@ -1,10 +1,11 @@
-"""The placement search tool (stages/hand/placement_search.py) on a tiny budget."""
+"""The placement search tool (stages/hand/placement_search.py) on a tiny budget, and a hold grasp
+calibrated with it lifting the bottle."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from stages.hand.execute import hand_base_pose
+from stages.hand.execute import SimExecParams, execute_grasp, hand_base_pose
 from stages.hand.library import CTRL_HIGH, CTRL_LOW
 from stages.hand.placement_search import (SearchParams, calibration_entry, current_placement,
                                           load_case, perturb, placement_in_place, search)
@@ -67,3 +68,15 @@ def test_the_calibration_entry_reproduces_the_placement(hammer):
     wrist = wrist_from_points(np.asarray(entry["p1"]), np.asarray(entry["local_frame"]),
                               hand_template("grasptype_2", "none"))
     assert np.allclose(wrist, hammer.world_from_wrist, atol=1e-5)
+
+
+@pytest.mark.slow
+def test_the_calibrated_hold_grasp_lifts_the_bottle():
+    # ideal keypoints, the stored grasptype_7 calibration (a placement_search result),
+    # friction 0.75, no jitter: lifted, held 2 s, kept under the six gravity directions
+    bottle = load_case("hold_bottle")
+    v = execute_grasp(bottle.objects, bottle.target, bottle.grasp,
+                      SimExecParams(render=False, friction=0.75)).verdict
+    assert v["checks"]["lifted"] and v["checks"]["held_2s"], v
+    assert v["rise_m"] >= 0.10 and v["hold_drift_m"] <= 0.01
+    assert v["success"] and v["checks"]["gravity_6dir"]
