@@ -108,6 +108,7 @@ query:  # read by stage `query` (stages.query)
   min_opacity: 0.1  # Gaussians less opaque than this are ignored (floaters), in [0, 1].
   cluster_score: sum  # How a cluster's confidence is computed from its members' relevance.
   object_ranking: vocabulary  # How the tool's clusters are ranked. "canonical": by their relevance against the canonical negatives (LERF). "vocabulary": against those and the names of the knowledge base's other tools, so the winner is the region that prefers this tool's name to every other tool's (a lying bottle in the clutter scene scored 0.8-0.9 against the canonical negatives for every tool name and won every query). The clusters' extent is the same.
+  verify_top_k: 2  # With object_ranking = vocabulary: the chosen tool cluster's Gaussians vote for the nearest of the knowledge base's tool names; unless the query's tool is among the k most voted, it counts as absent (exit 2 naming the tools the scene supports). 0: off. On the 7 benchmark scenes k = 2 keeps all 25 present tools and rejects 95 of the 115 absent ones (k = 1: 23 and 102; docs/results/lsr.md).
   table_clearance_m: 0.005  # Gaussians lower than this above the table plane (table frame z = 0) are the table or below it and never part of a tool, metres. Table Gaussians next to a tool take on its features in training (their pixels carry no feature target) and would join its cluster.
 
 frame:  # read by stage `frame` (stages.frame)

@@ -53,6 +53,12 @@ class QueryParams:
     base's other tools, so the winner is the region that prefers this tool's name to every
     other tool's (a lying bottle in the clutter scene scored 0.8-0.9 against the canonical
     negatives for every tool name and won every query). The clusters' extent is the same."""
+    verify_top_k: int = 2
+    """With object_ranking = vocabulary: the chosen tool cluster's Gaussians vote for the
+    nearest of the knowledge base's tool names; unless the query's tool is among the k most
+    voted, it counts as absent (exit 2 naming the tools the scene supports). 0: off. On the
+    7 benchmark scenes k = 2 keeps all 25 present tools and rejects 95 of the 115 absent
+    ones (k = 1: 23 and 102; docs/results/lsr.md)."""
     table_clearance_m: float = 0.005
     """Gaussians lower than this above the table plane (table frame z = 0) are the table or
     below it and never part of a tool, metres. Table Gaussians next to a tool take on its
@@ -64,13 +70,15 @@ class QueryParams:
                 raise ValueError(f"query.{name} must lie in [0, 1], got {getattr(self, name)}")
         if self.temperature <= 0 or self.object_eps_m <= 0 or self.part_eps_m <= 0:
             raise ValueError("query.temperature, object_eps_m and part_eps_m must be > 0")
+        if self.verify_top_k < 0:
+            raise ValueError(f"query.verify_top_k must be >= 0, got {self.verify_top_k}")
 
     def locate(self) -> LocateParams:
         return LocateParams(temperature=self.temperature, object_threshold=self.object_threshold,
                             part_threshold=self.threshold, object_eps_m=self.object_eps_m,
                             object_min_points=self.object_min_points, part_eps_m=self.part_eps_m,
                             part_min_points=self.part_min_points, min_opacity=self.min_opacity,
-                            cluster_score=self.cluster_score)
+                            cluster_score=self.cluster_score, verify_top_k=self.verify_top_k)
 
 
 def text_of(name: str) -> str:
@@ -159,7 +167,7 @@ def query(splat: Artifact, klp: Artifact, params: QueryParams) -> Output:
         supported = supported_tools(means, object_features, names,
                                     encode_texts([text_of(n) for n in names]), emb[2:],
                                     opacity, params.locate(), valid=above_table)
-        listed = ", ".join(f"{n} ({s:.2f})" for n, s in supported) or "none"
+        listed = ", ".join(f"{n} ({k} Gaussians)" for n, k in supported) or "none"
         what = f"tool {tool!r}" if exc.level == "object" else f"part {g_a!r} of {tool!r}"
         raise StageInputError(f"query: {what} not found: {exc}; best score {exc.best_score:.3f}; "
                               f"tools the scene's relevance supports: {listed}") from None

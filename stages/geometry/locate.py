@@ -12,7 +12,7 @@ from typing import Callable, Union
 import numpy as np
 
 from stages.geometry.clustering import ClusterScore, clusters_by_confidence, snap_to_nearest
-from stages.geometry.relevance import minmax_normalise, relevance
+from stages.geometry.relevance import cosines, minmax_normalise, relevance
 
 
 @dataclass(frozen=True)
@@ -27,6 +27,9 @@ class LocateParams:
     part_eps_m / part_min_points: DBSCAN radius (metres) and core count for the part.
     min_opacity: Gaussians less opaque than this (sigmoid of the logit) are ignored (floaters).
     cluster_score: how a cluster's confidence is computed from its members' relevance.
+    verify_top_k: with the other tools' names given, the chosen tool cluster's Gaussians vote
+        (each for the name of highest cosine); the query's tool must be among the k most voted
+        names, else the tool counts as absent (NotLocated). 0 turns the check off.
     """
 
     temperature: float = 0.5
@@ -38,6 +41,7 @@ class LocateParams:
     part_min_points: int = 8
     min_opacity: float = 0.1
     cluster_score: ClusterScore = "sum"
+    verify_top_k: int = 2
 
 
 class NotLocated(ValueError):
@@ -126,6 +130,9 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
                          f"no tool cluster: best tool relevance {best_obj:.3f} with "
                          f"{len(candidates)} Gaussians >= {p.object_threshold}")
     object_index = np.sort(candidates[clusters[0].index])
+    if p.verify_top_k > 0 and other_tool_embeddings is not None and len(other_tool_embeddings):
+        _verify_tool(object_features, object_index, tool_embedding, other_tool_embeddings,
+                     p.verify_top_k, best_obj)
 
     tool_part_features = (part_features(object_index) if callable(part_features)
                           else part_features[object_index])
@@ -151,22 +158,58 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
                    object_clusters=len(clusters), part_clusters=len(part_clusters))
 
 
+def tool_votes(object_features: np.ndarray, index: np.ndarray, names_embeddings: np.ndarray
+               ) -> np.ndarray:
+    """Share of the Gaussians `index` [M] whose feature is closest (cosine) to each of the
+    name embeddings [T, D]: [T] floats summing to 1."""
+    cos = cosines(object_features[index], names_embeddings)
+    votes = np.bincount(np.argmax(cos, axis=1), minlength=len(names_embeddings))
+    return votes / max(1, len(index))
+
+
+def _verify_tool(object_features, object_index, tool_embedding, other_tool_embeddings, top_k,
+                 best_score) -> None:
+    """Raise NotLocated unless the tool's name is among the top_k names its cluster votes for."""
+    names = np.vstack([tool_embedding[None, :], other_tool_embeddings])
+    share = tool_votes(object_features, object_index, names)
+    rank = int(np.sum(share > share[0]))
+    if rank >= top_k:
+        raise NotLocated("object", best_score,
+                         f"the best tool cluster ({len(object_index)} Gaussians) is another "
+                         f"tool: {share[0]:.0%} of its Gaussians are closest to the query's name, "
+                         f"{rank} other names get more (the query needs a place among the "
+                         f"{top_k} most voted)")
+
+
+SUPPORT_FACTOR = 10
+"""A name is supported by at least SUPPORT_FACTOR x object_min_points Gaussians."""
+
+
 def supported_tools(means: np.ndarray, object_features: np.ndarray, names: list[str],
                     name_embeddings: np.ndarray, negative_embeddings: np.ndarray,
                     opacity_logits: np.ndarray | None = None,
                     params: LocateParams = LocateParams(),
-                    valid: np.ndarray | None = None) -> list[tuple[str, float]]:
-    """Tool names the scene's relevance supports, with their best relevance, best first.
+                    valid: np.ndarray | None = None) -> list[tuple[str, int]]:
+    """Tool names the scene's features support, with how many Gaussians, most first.
 
-    A name is supported when at least object_min_points opaque Gaussians reach
-    object_threshold for it. names: [T]; name_embeddings: [T, D].
+    Every opaque (and valid) Gaussian votes for the name its feature is nearest to (cosine);
+    the vote counts when its relevance to that name against the canonical negatives reaches
+    object_threshold. A name is supported with at least SUPPORT_FACTOR x object_min_points
+    votes. (The relevance alone supports nearly every name somewhere: it only compares a
+    name with the canonical negatives.) names: [T]; name_embeddings: [T, D].
     """
     keep = opaque_mask(opacity_logits, len(means), params.min_opacity)
     if valid is not None:
         keep &= np.asarray(valid, dtype=bool)
-    out = []
-    for name, emb in zip(names, name_embeddings):
-        rel = relevance(object_features[keep], emb, negative_embeddings, params.temperature)
-        if int((rel >= params.object_threshold).sum()) >= params.object_min_points:
-            out.append((name, float(rel.max())))
-    return sorted(out, key=lambda t: -t[1])
+    index = np.flatnonzero(keep)
+    if not len(index) or not len(names):
+        return []
+    features = object_features[index]
+    cos = cosines(features, np.asarray(name_embeddings))
+    nearest = np.argmax(cos, axis=1)
+    margin = cos.max(axis=1) - cosines(features, np.asarray(negative_embeddings)).max(axis=1)
+    relevant = 1.0 / (1.0 + np.exp(-margin / params.temperature)) >= params.object_threshold
+    votes = np.bincount(nearest[relevant], minlength=len(names))
+    enough = SUPPORT_FACTOR * params.object_min_points
+    return [(names[i], int(votes[i])) for i in np.argsort(-votes, kind="stable")
+            if votes[i] >= enough]

@@ -27,16 +27,20 @@ def relevance(features: np.ndarray, positive: np.ndarray, negatives: np.ndarray,
     returns      [N] float32: min over k of softmax([cos_q, cos_k] / T)[0], which equals
                  sigmoid((cos_q - max_k cos_k) / T).
     """
-    text = _unit_rows(np.vstack([np.asarray(positive)[None, :], np.asarray(negatives)]))
-    if isinstance(features, LinearHeadFeatures):
-        cos = features.cosine(text)
-    else:
-        feats = np.asarray(features, dtype=np.float32)
-        # normalise the [N, 1 + K] products, not the [N, D] rows: one pass over the features
-        norms = np.sqrt(np.einsum("nd,nd->n", feats, feats))
-        cos = (feats @ text.T) / np.maximum(norms, 1e-12)[:, None]
+    cos = cosines(features, np.vstack([np.asarray(positive)[None, :], np.asarray(negatives)]))
     margin = cos[:, 0] - cos[:, 1:].max(axis=1)
     return (1.0 / (1.0 + np.exp(-margin / temperature))).astype(np.float32)
+
+
+def cosines(features, texts: np.ndarray) -> np.ndarray:
+    """Cosines [N, K] of feature rows [N, D] (or LinearHeadFeatures) with text rows [K, D]."""
+    text = _unit_rows(texts)
+    if isinstance(features, LinearHeadFeatures):
+        return features.cosine(text)
+    feats = np.asarray(features, dtype=np.float32)
+    # normalise the [N, K] products, not the [N, D] rows: one pass over the features
+    norms = np.sqrt(np.einsum("nd,nd->n", feats, feats))
+    return (feats @ text.T) / np.maximum(norms, 1e-12)[:, None]
 
 
 def minmax_normalise(scores: np.ndarray) -> np.ndarray:

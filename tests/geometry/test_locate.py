@@ -141,3 +141,34 @@ def test_vocabulary_ranking_keeps_a_region_unlike_the_negatives_from_winning(sce
     assert np.all(ranked.object_index < len(scene["means"]))
     trigger = scene["means"][scene["part"] == "drill_button"]
     assert np.min(np.linalg.norm(trigger - ranked.p1, axis=1)) < 0.005
+
+
+def test_a_cluster_that_votes_for_another_tool_is_not_the_tool(scene):
+    """A name near the hammer's ("mallet") finds the hammer's cluster by relevance; its
+    Gaussians vote for "hammer", so with the vote check the mallet is absent."""
+    from dataclasses import replace
+
+    from stages.geometry.locate import LocateParams, tool_votes
+
+    emb = scene["emb"]
+    rng = np.random.default_rng(5)
+    mallet = _unit(emb["hammer"] + 0.5 * _unit(rng.normal(size=D))).astype(np.float32)
+    others = np.stack([emb["drill"], emb["hammer"], emb["knife"]])
+    args = (scene["means"], scene["obj_feat"], scene["part_feat"], mallet, emb["hammer_handle"],
+            scene["negatives"])
+    unchecked = locate_part(*args, params=replace(LocateParams(), verify_top_k=0),
+                            other_tool_embeddings=others)
+    assert np.mean(scene["obj"][unchecked.object_index] == "hammer") > 0.99
+    share = tool_votes(scene["obj_feat"], unchecked.object_index,
+                       np.vstack([mallet[None], others]))
+    assert np.argmax(share) == 2 and share.sum() == pytest.approx(1.0)
+    with pytest.raises(NotLocated) as err:
+        locate_part(*args, params=replace(LocateParams(), verify_top_k=1),
+                    other_tool_embeddings=others)
+    assert err.value.level == "object" and "another tool" in str(err.value)
+    # the tool that is there passes the same check
+    found = locate_part(scene["means"], scene["obj_feat"], scene["part_feat"], emb["drill"],
+                        emb["drill_button"], scene["negatives"],
+                        params=replace(LocateParams(), verify_top_k=1),
+                        other_tool_embeddings=np.stack([emb["hammer"], emb["knife"]]))
+    assert np.mean(scene["obj"][found.object_index] == "drill") > 0.99
