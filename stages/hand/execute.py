@@ -182,11 +182,17 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     if kappa == "open":  # a cap or valve is turned in place: no lift, the grip is kept
         timing = replace(timing, lift_m=0.0)
     rollout = run_phases(scene, exec_plan, target, timing, functional_part, snap)
+    direction = None
+    if kappa == "open" and functional_part is not None and twist:
+        # the twist turns the hand about the approach axis: the joint follows with the sign
+        # of its axis along the approach (the joint's world axis at the end of the rollout)
+        joint_axis = scene.data.xaxis[obj["joints"][functional_part]]
+        direction = float(np.sign(twist) * np.sign(joint_axis @ approach)) or None
     gravity = gravity_test(scene, target, params.verdict) if params.gravity_test else None
     frange = None
     if functional_part is not None:
         frange = tuple(float(v) for v in scene.model.jnt_range[obj["joints"][functional_part]])
-    verdict = judge(rollout, kappa, frange, gravity, params.verdict)
+    verdict = judge(rollout, kappa, frange, gravity, params.verdict, open_direction=direction)
     verdict["functional_part"] = functional_part
     if reach is not None:
         verdict["checks"]["reachable"] = reach["reachable"]

@@ -5,7 +5,8 @@ hold:  the object rose >= 10 cm and stayed within 1 cm of its grasp pose relativ
        directions (DexGraspNet: identity, z pi, z +-pi/2, x +-pi/2 of the gravity vector).
 press/click: the functional joint travelled >= 50 % of its range beyond its rest value while
        the object was held.
-open:  the cap or valve joint turned >= 30 deg (and stayed turned); no lift needed.
+open:  the cap or valve joint turned >= 30 deg by the twist (from its start, in the twist's
+       direction, and stayed turned); no lift needed.
 Also: penetration depth (deepest hand-object contact, m) and slip (object drift in the hand
 during the hold, m).
 """
@@ -88,11 +89,16 @@ def _rot(axis: str, angle: float) -> np.ndarray:
 
 
 def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | None,
-          gravity: dict[str, bool] | None, params: VerdictParams = VerdictParams()) -> dict:
+          gravity: dict[str, bool] | None, params: VerdictParams = VerdictParams(),
+          open_direction: float | None = None) -> dict:
     """The verdict dict {success, checks: {...}, penetration_m, slip_m, ...}.
 
     kappa: press | click | open | hold; functional_range: (low, high) of the functional joint
     (m or rad) or None; gravity: result of gravity_test (None: not run, counts as failed).
+    open_direction: +1 or -1, the sign in which the wrist twist turns the functional joint
+    (open only): a turn counts from the start of the twist and in that direction only, so
+    that fingers spinning a loose cap while closing, or a turn the wrong way, is no opening.
+    None: either direction counts (still from the start of the twist).
     """
     arr = rollout.as_arrays()
     phase = arr["phase"]
@@ -121,7 +127,10 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
         span = functional_range[1] - functional_range[0]
         # 90th percentile over lift and hold: a sustained press, not a one-sample spike.
         if kappa == "open":
-            travel = float(np.nanpercentile(np.abs(q[held_phase] - rest), 90))
+            twist_start = int(np.argmax(phase >= PHASES.index("functional")))
+            turn = q[held_phase] - float(q[twist_start])
+            turn = np.abs(turn) if open_direction is None else open_direction * turn
+            travel = float(np.nanpercentile(turn, 90))
         else:
             travel = float(np.nanpercentile(q[held_phase] - rest, 90))
         frac = travel / span if span > 0 else 0.0
