@@ -1290,6 +1290,33 @@ templates:
           5/10 held and kept under six gravity directions in the last round; palm
           on the side, index-little line along the bottle''s axis, fingers wrapped
           around it'
+      calibrated_parts:
+        drill_handle:
+          wrist_from_hand_base:
+          - - -0.125173
+            - 0.983144
+            - 0.133264
+            - 0.005627
+          - - -0.234159
+            - 0.101251
+            - -0.966912
+            - -0.127566
+          - - -0.964105
+            - -0.152236
+            - 0.217537
+            - 0.117381
+          - - 0.0
+            - 0.0
+            - 0.0
+            - 1.0
+          source: 'library drill upright at the origin, ideal hold keypoint on the
+            grip''s back (combination_case(''hold'', ''drill'')); stages.hand.placement_search:
+            --start power (12 seeds) then 150 random x 1 trial (turns 20 deg, shifts
+            2 cm), then local rounds (--candidates 40/20 --local 60/30, 4/8 jittered
+            trials, trial seeds 1/3, turns 10/6 deg, shifts 12/8 mm, J +-0.25/0.15):
+            6/8 held and kept under six gravity directions in the last round; the
+            bottle''s grasptype_7 placement did not transfer (0/10). Hand-drill penetration
+            while held ~7 mm (median): the grip is partly squeezed into the hulls'
   grasptype_8:
     thumb:
       L12: 0.05543

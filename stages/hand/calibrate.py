@@ -79,6 +79,25 @@ CALIBRATIONS = {
                                  [-0.056324, 0.994717, 0.085824, 0.066818],
                                  [0, 0, 0, 1]],
     },
+    ("grasptype_7", "none", "drill_handle"): {
+        "source": "library drill upright at the origin, ideal hold keypoint on the grip's back "
+                  "(combination_case('hold', 'drill')); stages.hand.placement_search: --start "
+                  "power (12 seeds) then 150 random x 1 trial (turns 20 deg, shifts 2 cm), then "
+                  "local rounds (--candidates 40/20 --local 60/30, 4/8 jittered trials, trial "
+                  "seeds 1/3, turns 10/6 deg, shifts 12/8 mm, J +-0.25/0.15): 6/8 held and "
+                  "kept under six gravity directions in the last round; the bottle's grasptype_7 "
+                  "placement did not transfer (0/10). Hand-drill penetration while held ~7 mm "
+                  "(median): the grip is partly squeezed into the hulls",
+        "p1": [0.019553, -0.023679, 0.064394],
+        # Hold x standing handle (raked 17 deg): z = the drill's forward axis made orthogonal
+        # to the handle axis, y = the handle axis (up).
+        "local_frame": [[0.0, 0.289382, -0.957214], [-0.999457, 0.031555, 0.00954],
+                        [0.032965, 0.956693, 0.289225]],
+        "world_from_hand_base": [[0.886632, 0.430227, -0.169665, 0.011292],
+                                 [-0.247179, 0.130767, -0.960106, -0.1509],
+                                 [-0.390876, 0.893199, 0.222285, 0.076971],
+                                 [0, 0, 0, 1]],
+    },
 }
 
 
