@@ -159,12 +159,14 @@ def current_placement(case: Case) -> Placement:
 POWER_P1_IN_HAND = tuple((x, 0.0, z) for x in (-0.02, -0.035, -0.045) for z in (-0.105, -0.12))
 
 
-def power_starts(case: Case, p1_in_hand=POWER_P1_IN_HAND) -> list[Placement]:
+def power_starts(case: Case, p1_in_hand=POWER_P1_IN_HAND, tilts_deg=(0.0,)) -> list[Placement]:
     """Geometric seeds of a power grasp on the case's part: the palm faces the part from the
     side the wrist approaches (the wrist frame's z), the index-little line along the part's
     axis (the local frame's y, which is the wrist frame's x: the template triangle lies in the
     local y-z plane, stages/hand/templates.py), p1 at each of ``p1_in_hand`` (hand base
-    frame, m), both hand directions along the axis. J: the grasp type's own."""
+    frame, m), both hand directions along the axis, each tilted about the part's axis through
+    p1 by ``tilts_deg`` (positive: fingertips toward the approach, i.e. down for a lying part).
+    J: the grasp type's own."""
     J = current_placement(case).J
     wrist = case.world_from_wrist
     approach = wrist[:3, 2]
@@ -174,10 +176,14 @@ def power_starts(case: Case, p1_in_hand=POWER_P1_IN_HAND) -> list[Placement]:
         x_hand = -approach  # the palm faces -x of the hand base (stages/hand/model.py)
         z_hand = np.cross(x_hand, y_hand)  # fingers point along -z
         for at in p1_in_hand:
-            pose = np.eye(4)
-            pose[:3, :3] = np.column_stack([x_hand, y_hand, z_hand])
-            pose[:3, 3] = case.p1 - pose[:3, :3] @ np.asarray(at, float)
-            out.append(Placement(pose, J.copy()))
+            for tilt in tilts_deg:
+                pose = np.eye(4)
+                pose[:3, :3] = np.column_stack([x_hand, y_hand, z_hand])
+                pose[:3, 3] = case.p1 - pose[:3, :3] @ np.asarray(at, float)
+                rot = _rotvec(y_hand * np.radians(tilt))  # about the part's axis
+                pose[:3, :3] = rot @ pose[:3, :3]
+                pose[:3, 3] = case.p1 + rot @ (pose[:3, 3] - case.p1)
+                out.append(Placement(pose, J.copy()))
     return out
 
 
@@ -297,6 +303,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--case", required=True, help="a stages.hand.fsr_cases case, e.g. hold_hammer")
     ap.add_argument("--start", choices=("current", "power"), default="current",
                     help="current: the grasp type's placement and J; power: power_starts seeds")
+    ap.add_argument("--tilts", default="0", help="power seeds: comma-separated tilts (deg) "
+                    "about the part's axis")
     ap.add_argument("--start-json", help="a JSON file {world_from_hand_base, J} to start from "
                     "(e.g. the --json output's best of an earlier search)")
     ap.add_argument("--candidates", type=int, default=SearchParams.candidates)
@@ -317,7 +325,7 @@ def main(argv: list[str] | None = None) -> None:
         starts = [Placement(np.asarray(doc["world_from_hand_base"], float),
                             np.asarray(doc["J"], float))]
     elif args.start == "power":
-        starts = power_starts(case)
+        starts = power_starts(case, tilts_deg=[float(t) for t in args.tilts.split(",")])
     else:
         starts = [current_placement(case)]
     params = SearchParams(candidates=args.candidates, local=args.local, trials=args.trials,

@@ -70,12 +70,14 @@ def test_template_arithmetic_round_trips():
 
 
 def test_uncalibrated_wrist_from_hand_base_puts_the_hand_points_on_the_keypoints():
-    t = hand_template("grasptype_7", "none")
+    # grasptype_13 (no benchmark task) keeps its template placement; calibrated types do not
+    t = hand_template("grasptype_13", "none")
+    assert t.get("calibrated") is None
     pts = {k: np.append(np.asarray(v), 1.0) for k, v in t["points_hand"].items()}
     world_from_wrist = frame_from_points(np.array([0.1, 0.2, 0.3]),
                                          np.array([0.1, 0.15, 0.25]), np.array([0.0, 0.2, 0.2]))
     # Keypoints that match the template's shape: take them from the hand itself.
-    hand = world_from_wrist @ wrist_from_hand_base("grasptype_7", "none")
+    hand = world_from_wrist @ wrist_from_hand_base("grasptype_13", "none")
     p1, p2, p3 = ((hand @ pts[k])[:3] for k in ("p1", "p2", "p3"))
     wrist = frame_from_points(p1, p2, p3)
     np.testing.assert_allclose(wrist, world_from_wrist, atol=1e-4)  # YAML keeps 6 digits

@@ -8,7 +8,8 @@ import pytest
 from stages.hand.execute import SimExecParams, execute_grasp, hand_base_pose
 from stages.hand.library import CTRL_HIGH, CTRL_LOW
 from stages.hand.placement_search import (SearchParams, calibration_entry, current_placement,
-                                          load_case, perturb, placement_in_place, search)
+                                          load_case, perturb, placement_in_place,
+                                          power_starts, search)
 from stages.hand.templates import wrist_from_hand_base
 
 TINY = SearchParams(candidates=2, local=1, trials=1, seed=3)
@@ -80,3 +81,15 @@ def test_the_calibrated_hold_grasp_lifts_the_bottle():
     assert v["checks"]["lifted"] and v["checks"]["held_2s"], v
     assert v["rise_m"] >= 0.10 and v["hold_drift_m"] <= 0.01
     assert v["success"] and v["checks"]["gravity_6dir"]
+
+
+def test_power_seeds_face_the_part_and_tilt_about_its_axis(hammer):
+    flat = power_starts(hammer)
+    tilted = power_starts(hammer, tilts_deg=(0.0, 20.0))
+    assert len(tilted) == 2 * len(flat)
+    assert np.allclose(tilted[0].world_from_hand_base, flat[0].world_from_hand_base)
+    approach = hammer.world_from_wrist[:3, 2]
+    palm = -flat[0].world_from_hand_base[:3, 0]  # the palm faces -x of the hand base
+    assert np.allclose(palm, approach)
+    fingers = -tilted[1].world_from_hand_base[:3, 2]
+    assert np.degrees(np.arcsin(fingers @ approach)) == pytest.approx(20.0, abs=1e-6)
