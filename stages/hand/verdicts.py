@@ -1,7 +1,8 @@
 """Verdicts of an executed grasp, computed from a Rollout (stages.hand.phases).
 
 hold:  the object rose >= 10 cm and stayed within 1 cm of its grasp pose relative to the hand
-       for the whole hold phase (2 s), then stayed in the hand under gravity from six
+       for the whole hold phase (2 s) without sinking more than 1 cm into the hand (contact
+       penetration), then stayed in the hand under gravity from six
        directions (DexGraspNet: identity, z pi, z +-pi/2, x +-pi/2 of the gravity vector).
 press/click: the functional joint travelled >= 50 % of its range beyond its rest value while
        the object was held.
@@ -29,6 +30,9 @@ class VerdictParams:
     """Minimum rise of the object (m)."""
     hold_tolerance_m: float = 0.01
     """Maximum drift of the object relative to the hand during the hold (m)."""
+    hold_max_penetration_m: float = 0.01
+    """Deepest hand-object penetration allowed while held (m): a "hold" that squeezes the
+    object centimetres into the palm (soft contacts allow it, a hand cannot) is no hold."""
     press_fraction: float = 0.5
     """Minimum functional-joint travel as a fraction of its range (press/click)."""
     open_min_deg: float = 30.0
@@ -114,7 +118,9 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
     slip = float(np.linalg.norm(_hand_from_object(rollout, len(phase) - 1)[:3, 3]
                                 - rel_grasp[:3, 3]))
     lifted = rise >= params.lift_min_m
-    held = bool(lifted and drift <= params.hold_tolerance_m)
+    penetration_held = float(arr["penetration_m"][hold_idx].max())
+    held = bool(lifted and drift <= params.hold_tolerance_m
+                and penetration_held <= params.hold_max_penetration_m)
     gravity_ok = bool(gravity) and all(gravity.values())
     checks = {"lifted": bool(lifted), "held_2s": held, "gravity_6dir": gravity_ok}
     q = arr["functional_q"]
@@ -153,6 +159,6 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
             "rise_m": round(rise, 4), "hold_drift_m": round(drift, 4),
             "slip_m": round(slip, 4),
             # Deepest hand-object contact while statically held (BODex-style) and overall.
-            "penetration_m": round(float(arr["penetration_m"][hold_idx].max()), 4),
+            "penetration_m": round(penetration_held, 4),
             "penetration_peak_m": round(float(arr["penetration_m"].max()), 4),
             "functional_travel": round(travel, 5)}

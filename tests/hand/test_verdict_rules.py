@@ -1,4 +1,4 @@
-"""The open verdict counts only the turn the twist makes, in the twist's direction."""
+"""Verdict rules on hand-made rollouts: the open turn, the hold's penetration bound."""
 import numpy as np
 
 from stages.hand.phases import PHASES, Rollout
@@ -7,23 +7,28 @@ from stages.hand.verdicts import judge
 CAP_RANGE = (-2 * np.pi, 2 * np.pi)
 
 
-def _rollout(turn_by_phase: dict[str, float]) -> Rollout:
+def _rollout(turn_by_phase: dict[str, float], rise_m: float = 0.0,
+             penetration_m: float = 0.0) -> Rollout:
     """Ten samples per phase; the cap angle moves linearly by turn_by_phase[phase] (rad) in
-    that phase; the object stays put in the hand."""
+    that phase; hand and object rise together by rise_m in the lift and stay put in the
+    hand; the hand sinks penetration_m into the object from the coarse grasp on."""
     r = Rollout()
     q = 0.0
     for index, name in enumerate(PHASES):
         for _ in range(10):
             q += turn_by_phase.get(name, 0.0) / 10
+            pose = np.eye(4)
+            pose[2, 3] = rise_m if index >= PHASES.index("lift") else 0.0
             r.time_s.append(len(r.time_s) * 0.01)
             r.phase.append(index)
             r.qpos_hand.append(np.zeros(12))
             r.ctrl.append(np.zeros(6))
-            r.object_pose.append(np.eye(4))
-            r.hand_pose.append(np.eye(4))
+            r.object_pose.append(pose)
+            r.hand_pose.append(pose)
             r.functional_q.append(q)
             r.contact_force.append(np.zeros(6))
-            r.penetration_m.append(0.0)
+            r.penetration_m.append(penetration_m if index >= PHASES.index("coarse grasp")
+                                   else 0.0)
         r.phase_end_index[name] = len(r.phase) - 1
     return r
 
@@ -47,3 +52,12 @@ def test_a_turn_before_the_twist_or_against_it_does_not():
     # without a known direction either way counts, still only from the twist on
     assert _opened({"functional": -np.radians(45)}, None)[0]
     assert not _opened({"approach": np.radians(90)}, None)[0]
+
+
+def test_a_hold_that_sinks_the_object_into_the_hand_is_no_hold():
+    gravity = {"identity": True}
+    lifted = judge(_rollout({}, rise_m=0.15, penetration_m=0.002), "hold", None, gravity)
+    assert lifted["checks"]["held_2s"] and lifted["success"]
+    squeezed = judge(_rollout({}, rise_m=0.15, penetration_m=0.03), "hold", None, gravity)
+    assert not squeezed["checks"]["held_2s"] and not squeezed["success"]
+    assert squeezed["penetration_m"] == 0.03
