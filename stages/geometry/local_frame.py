@@ -7,8 +7,8 @@ the tool (z points from p1 into the tool) and results are deterministic:
 
 | kappa, tau     | z                                   | y                                     |
 |----------------|-------------------------------------|---------------------------------------|
-| hold, rod      | gravity (-table z), p1 moved to the | rod axis (line fit of the part)       |
-|                | part's top above it; radial if the  |                                       |
+| hold, rod      | gravity (-table z), p1 moved to the | rod axis (line fit of the part);      |
+|                | part's top above it; radial if the  | upward if the rod stands              |
 |                | rod stands (axis < 45 deg from up)  |                                       |
 | hold, handle   | radial, from p1 to the handle axis  | handle axis (cylinder fit of the part)|
 | hold, knob     | surface normal at p1, inward        | tangential: major in-plane part axis  |
@@ -304,8 +304,14 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
     # ---- y: the in-plane axis ----
     if y_rule in ("rod_axis", "rod_axis_tool"):
         y = _rod_axis(part_points if y_rule == "rod_axis" else object_points, p)
-        y = _oriented(y, c_obj - c_part) if np.linalg.norm(c_obj - c_part) > 1e-3 \
-            else _deterministic_sign(y)
+        if z_rule == "radial_standing":
+            # a standing rod is held from the side with the hand upright (thumb side up):
+            # the centroid rule would turn the hand upside down on a body below its cap
+            y = _oriented(y, up)
+        elif np.linalg.norm(c_obj - c_part) > 1e-3:
+            y = _oriented(y, c_obj - c_part)
+        else:
+            y = _deterministic_sign(y)
     elif y_rule == "handle_axis":
         y, _, _ = _handle_fit(part_points, p, {})
         y = _oriented(y, c_obj - c_part) if np.linalg.norm(c_obj - c_part) > 1e-3 \

@@ -49,6 +49,21 @@ def test_hold_handle_z_radial_on_top_and_on_the_side():
     assert _deg(rot[:, 2], -side) < 5
 
 
+def test_hold_standing_rod_keeps_the_hand_upright():
+    """Held from the side by its upper half (a part above the tool's centroid), a standing
+    rod still gets y up: the hand is not turned upside down."""
+    rng = np.random.default_rng(2)
+    rod = synthetic.cylinder_surface(rng, [0.2, -0.1, 0.12], [0, 0, 1], 0.015, 0.2)
+    base = synthetic.cylinder_surface(rng, [0.2, -0.1, 0.01], [0, 0, 1], 0.06, 0.02)
+    points = np.vstack([rod, base])
+    upper = rod[rod[:, 2] > 0.14]
+    p1 = np.array([0.2 + 0.015, -0.1, 0.18])                 # on the rod's side, high up
+    fitted = local_frame("hold", "rod", points, upper, p1)
+    assert fitted.z_rule == "radial_standing"
+    assert _deg(fitted.world_from_local[:, 1], [0, 0, 1.0]) < 5
+    assert _deg(fitted.world_from_local[:, 2], [-1.0, 0, 0]) < 10   # into the rod
+
+
 def test_hold_knob_and_open_knob_point_into_the_bottle():
     tool = synthetic.bottle()
     for kappa in ("hold", "open"):
