@@ -1,11 +1,13 @@
 """Verdicts of an executed grasp, computed from a Rollout (stages.hand.phases).
 
 hold:  the object rose >= 10 cm and stayed within 1 cm of its grasp pose relative to the hand
-       for the whole hold phase (2 s), then stayed in the hand under gravity from six
+       for the whole hold phase (2 s) without sinking more than 1 cm into the hand (contact
+       penetration), then stayed in the hand under gravity from six
        directions (DexGraspNet: identity, z pi, z +-pi/2, x +-pi/2 of the gravity vector).
 press/click: the functional joint travelled >= 50 % of its range beyond its rest value while
        the object was held.
-open:  the cap or valve joint turned >= 30 deg (and stayed turned); no lift needed.
+open:  the cap or valve joint turned >= 30 deg by the twist (from its start, in the twist's
+       direction, and stayed turned); no lift needed.
 Also: penetration depth (deepest hand-object contact, m) and slip (object drift in the hand
 during the hold, m).
 """
@@ -28,6 +30,9 @@ class VerdictParams:
     """Minimum rise of the object (m)."""
     hold_tolerance_m: float = 0.01
     """Maximum drift of the object relative to the hand during the hold (m)."""
+    hold_max_penetration_m: float = 0.01
+    """Deepest hand-object penetration allowed while held (m): a "hold" that squeezes the
+    object centimetres into the palm (soft contacts allow it, a hand cannot) is no hold."""
     press_fraction: float = 0.5
     """Minimum functional-joint travel as a fraction of its range (press/click)."""
     open_min_deg: float = 30.0
@@ -88,11 +93,16 @@ def _rot(axis: str, angle: float) -> np.ndarray:
 
 
 def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | None,
-          gravity: dict[str, bool] | None, params: VerdictParams = VerdictParams()) -> dict:
+          gravity: dict[str, bool] | None, params: VerdictParams = VerdictParams(),
+          open_direction: float | None = None) -> dict:
     """The verdict dict {success, checks: {...}, penetration_m, slip_m, ...}.
 
     kappa: press | click | open | hold; functional_range: (low, high) of the functional joint
     (m or rad) or None; gravity: result of gravity_test (None: not run, counts as failed).
+    open_direction: +1 or -1, the sign in which the wrist twist turns the functional joint
+    (open only): a turn counts from the start of the twist and in that direction only, so
+    that fingers spinning a loose cap while closing, or a turn the wrong way, is no opening.
+    None: either direction counts (still from the start of the twist).
     """
     arr = rollout.as_arrays()
     phase = arr["phase"]
@@ -108,7 +118,9 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
     slip = float(np.linalg.norm(_hand_from_object(rollout, len(phase) - 1)[:3, 3]
                                 - rel_grasp[:3, 3]))
     lifted = rise >= params.lift_min_m
-    held = bool(lifted and drift <= params.hold_tolerance_m)
+    penetration_held = float(arr["penetration_m"][hold_idx].max())
+    held = bool(lifted and drift <= params.hold_tolerance_m
+                and penetration_held <= params.hold_max_penetration_m)
     gravity_ok = bool(gravity) and all(gravity.values())
     checks = {"lifted": bool(lifted), "held_2s": held, "gravity_6dir": gravity_ok}
     q = arr["functional_q"]
@@ -121,7 +133,10 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
         span = functional_range[1] - functional_range[0]
         # 90th percentile over lift and hold: a sustained press, not a one-sample spike.
         if kappa == "open":
-            travel = float(np.nanpercentile(np.abs(q[held_phase] - rest), 90))
+            twist_start = int(np.argmax(phase >= PHASES.index("functional")))
+            turn = q[held_phase] - float(q[twist_start])
+            turn = np.abs(turn) if open_direction is None else open_direction * turn
+            travel = float(np.nanpercentile(turn, 90))
         else:
             travel = float(np.nanpercentile(q[held_phase] - rest, 90))
         frac = travel / span if span > 0 else 0.0
@@ -144,6 +159,6 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
             "rise_m": round(rise, 4), "hold_drift_m": round(drift, 4),
             "slip_m": round(slip, 4),
             # Deepest hand-object contact while statically held (BODex-style) and overall.
-            "penetration_m": round(float(arr["penetration_m"][hold_idx].max()), 4),
+            "penetration_m": round(penetration_held, 4),
             "penetration_peak_m": round(float(arr["penetration_m"].max()), 4),
             "functional_travel": round(travel, 5)}
