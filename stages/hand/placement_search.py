@@ -32,7 +32,9 @@ import sys
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
+from stages.geometry.primitives import unit
 from stages.hand.execute import SimExecParams, evaluate_fsr, hand_base_pose, normalise_grasp
 from stages.hand.library import CTRL_HIGH, CTRL_LOW, f2f
 from stages.hand.templates import hand_template, load_templates
@@ -172,7 +174,7 @@ def power_starts(case: Case, p1_in_hand=POWER_P1_IN_HAND, tilts_deg=(0.0,)) -> l
     approach = wrist[:3, 2]
     out = []
     for sign in (1.0, -1.0):
-        y_hand = sign * _unit(wrist[:3, 0] - (wrist[:3, 0] @ approach) * approach)
+        y_hand = sign * unit(wrist[:3, 0] - (wrist[:3, 0] @ approach) * approach)
         x_hand = -approach  # the palm faces -x of the hand base (stages/hand/model.py)
         z_hand = np.cross(x_hand, y_hand)  # fingers point along -z
         for at in p1_in_hand:
@@ -180,24 +182,16 @@ def power_starts(case: Case, p1_in_hand=POWER_P1_IN_HAND, tilts_deg=(0.0,)) -> l
                 pose = np.eye(4)
                 pose[:3, :3] = np.column_stack([x_hand, y_hand, z_hand])
                 pose[:3, 3] = case.p1 - pose[:3, :3] @ np.asarray(at, float)
-                rot = _rotvec(y_hand * np.radians(tilt))  # about the part's axis
+                rot = _rotation(y_hand * np.radians(tilt))  # about the part's axis
                 pose[:3, :3] = rot @ pose[:3, :3]
                 pose[:3, 3] = case.p1 + rot @ (pose[:3, 3] - case.p1)
                 out.append(Placement(pose, J.copy()))
     return out
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v)
-
-
-def _rotvec(v: np.ndarray) -> np.ndarray:
-    angle = np.linalg.norm(v)
-    if angle < 1e-12:
-        return np.eye(3)
-    k = v / angle
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+def _rotation(rotvec: np.ndarray) -> np.ndarray:
+    """[3, 3] rotation of a rotation vector [3] (axis x angle, rad)."""
+    return Rotation.from_rotvec(rotvec).as_matrix()
 
 
 def perturb(case: Case, placement: Placement, rng: np.random.Generator, params: SearchParams,
@@ -205,9 +199,9 @@ def perturb(case: Case, placement: Placement, rng: np.random.Generator, params: 
     """A candidate around ``placement``: wrist-frame shift, turn about p1, J offset."""
     wrist_rot = case.world_from_wrist[:3, :3]
     shift = wrist_rot @ rng.uniform(-1, 1, 3) * params.shift_m * scale
-    direction = _unit(rng.normal(size=3))
+    direction = unit(rng.normal(size=3))
     angle = np.radians(params.turn_deg) * scale * rng.uniform(0, 1)
-    rot = wrist_rot @ _rotvec(direction * angle) @ wrist_rot.T
+    rot = wrist_rot @ _rotation(direction * angle) @ wrist_rot.T
     p1 = case.p1
     pose = placement.world_from_hand_base.copy()
     pose[:3, :3] = rot @ pose[:3, :3]
