@@ -19,6 +19,9 @@ class SplatParams:
     """Renderer: auto = gsplat on CUDA when installed, else the numba CPU rasteriser."""
     downscale: int = 1
     """Integer factor by which images are area-averaged before training (1 = full size)."""
+    coarse_iterations: int = 0
+    """The first this many iterations render and compare at half resolution (images
+    area-averaged 2x); 0 = every iteration at full size."""
     heldout_every: int = 8
     """Views with index % heldout_every == 0 are held out for evaluation (0 = none)."""
     latent_dim: int = 16
@@ -35,6 +38,9 @@ class SplatParams:
     """Background constraint of the distilled features: weight of the squared decoded norm
     where a head's teacher map is zero (and of (norm - 1)^2 where it is a unit vector),
     relative to that head's cosine loss; 0 = cosine on covered pixels only."""
+    background_penalty: Literal["squared_norm", "norm"] = "squared_norm"
+    """Penalty of the decoded feature where the teacher is zero: its squared norm, or its
+    norm (whose pull does not fade near zero)."""
     lambda_dense: float = 0.5
     """Weight lambda of the dense backbone (DINO-like) feature head (L_dense)."""
     lambda_dssim: float = 0.2

@@ -45,6 +45,18 @@ def test_training_reduces_loss_and_fits_heldout_views(scene):
     assert out["heldout_rgb"].shape == (3, 48, 64, 3)
 
 
+def test_coarse_to_fine_training_fits_the_heldout_views_too(scene):
+    """Half the iterations at half resolution: the same PSNR bound on full-size views."""
+    rgb, cfw, K, _, points, colors = scene
+    params = SplatParams(iterations=150, densify_from=50, densify_until=100, densify_every=50,
+                         n_threads=1, coarse_iterations=75)
+    out = train_gaussians(rgb, cfw, K, points, colors, None, params)
+    assert out["heldout_rgb"].shape == (3, 48, 64, 3)
+    assert out["psnr_heldout"] > 28.0, out["psnr_heldout"]
+    # the curve's per-iteration PSNR is against the half-size target while coarse
+    assert np.isfinite(out["curve"][:75, 3]).all()
+
+
 def test_latent_distillation_learns_the_feature_maps(scene):
     rgb, cfw, K, _, points, colors = scene
     maps = _feature_maps(rgb)
@@ -63,6 +75,25 @@ def test_latent_distillation_learns_the_feature_maps(scene):
     mask = np.linalg.norm(target, axis=1) > 0
     cos = np.sum(pred[mask] * target[mask], 1) / (np.linalg.norm(pred[mask], axis=1) * np.linalg.norm(target[mask], axis=1) + 1e-9)
     assert cos.mean() > 0.8, cos.mean()
+
+
+def test_norm_penalty_pulls_the_background_features_closer_to_zero(scene):
+    """Where the teacher map is zero, penalising the decoded norm (not its square) leaves a
+    smaller decoded norm on the held-out view."""
+    rgb, cfw, K, _, points, colors = scene
+    maps = _feature_maps(rgb)
+    v = 8
+    background = np.linalg.norm(maps["part"][v].astype(np.float32), axis=-1) == 0
+    norms = {}
+    for penalty in ("squared_norm", "norm"):
+        params = SplatParams(iterations=120, densify_until=0, weight_features=1.0, latent_dim=4,
+                             decoder_hidden=16, lr_decoder=1e-2, lr_latents=2e-2, n_threads=1,
+                             background_penalty=penalty)
+        out = train_gaussians(rgb, cfw, K, points, colors, maps, params)
+        lat = out["heldout_latent"][1].reshape(12, 4, 16, 4, 4).mean((1, 3)).reshape(-1, 4)
+        pred = decode_features(lat, out["decoder"])["part"].reshape(12, 16, 8)
+        norms[penalty] = float(np.linalg.norm(pred, axis=-1)[background].mean())
+    assert norms["norm"] < 0.8 * norms["squared_norm"], norms
 
 
 def test_training_is_deterministic_for_a_seed(scene):
