@@ -5,7 +5,7 @@ over the tile's pixels with no data-dependent branches, so LLVM vectorises them 
 pixels). numba cannot vectorise the library exp, hence a polynomial exp (``_exp_neg``,
 relative error ~1e-7 on the range that matters). The backward pass writes one gradient row
 per (tile, slot) pair, so tiles run in parallel without atomics; the caller sums rows per
-Gaussian (index_add_). Kernels are dtype-generic: float constants arrive in ``consts`` (same
+Gaussian (``sum_rows``). Kernels are dtype-generic: float constants arrive in ``consts`` (same
 dtype as the data) because a Python float literal would promote float32 math to float64.
 """
 from __future__ import annotations
@@ -87,8 +87,9 @@ def bin_tiles(xy_min, xy_max, order, tiles_x, tiles_y):
 
 @nb.njit(parallel=True, fastmath=True, cache=True)
 def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gauss, width, height,
-                      tiles_x, k, out_img, out_trans, out_last, out_steps):
-    """Composite every tile; fills out_img [H, W, C], out_trans [H, W] (final transmittance),
+                      tiles_x, k, out_img, out_depth, out_trans, out_last, out_steps):
+    """Composite every tile; feats [N, C + 1] carry the depth as their last channel. Fills
+    out_img [H, W, C], out_depth [H, W] (the last channel), out_trans [H, W] (final transmittance),
     out_last [H, W] int64 (1 + list slot of the pixel's last contributing Gaussian, 0 if none)
     and out_steps [tiles] int64 (list slots visited before the tile finished)."""
     hf, one, zero, a_max, a_min, t_stop = k[0], k[1], k[2], k[3], k[4], k[5]
@@ -155,18 +156,22 @@ def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gau
             if y < height and x < width:
                 out_trans[y, x] = trans[j]
                 out_last[y, x] = np.int64(last[j])
-                for ch in range(n_ch):
+                for ch in range(n_ch - 1):
                     out_img[y, x, ch] = acc[ch, j]
+                out_depth[y, x] = acc[n_ch - 1, j]
 
 
 @nb.njit(parallel=True, fastmath=True, cache=True)
 def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_gauss, width, height,
-                       tiles_x, k, trans_final, last, grad_img, grad_alpha, out_grad):
-    """Gradients per (tile, slot) pair: out_grad [pairs, 6 + C] rows (see N_GRAD_GEOM).
+                       tiles_x, k, trans_final, last, grad_img, grad_depth, grad_alpha, out_grad):
+    """Gradients per (tile, slot) pair: out_grad [pairs, 6 + C + 1] rows (see N_GRAD_GEOM; the
+    depth is the last channel of feats as in composite_forward); rows of slots the tile never
+    reached are zeroed here, so out_grad may arrive uninitialised.
 
     Walks each tile's list back to front, recovering each pixel's transmittance before a
     Gaussian as T / (1 - alpha) (alpha <= 0.99 keeps this stable); the colour behind a Gaussian
-    enters only dotted with the pixel's gradient, so one running scalar per pixel carries it. grad_img [H, W, C], grad_alpha [H, W] are the output cotangents.
+    enters only dotted with the pixel's gradient, so one running scalar per pixel carries it.
+    grad_img [H, W, C], grad_depth [H, W], grad_alpha [H, W] are the output cotangents.
     """
     hf, one, zero, a_max, a_min = k[0], k[1], k[2], k[3], k[4]
     n_tiles = tile_offsets.shape[0] - 1
@@ -195,14 +200,18 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
                 g_alpha[j] = grad_alpha[y, x]
                 lastj[j] = last[y, x]  # exact in float32 up to 2^24 slots
                 max_last = max(max_last, last[y, x])
-                for ch in range(n_ch):
+                for ch in range(n_ch - 1):
                     g_img[ch, j] = grad_img[y, x, ch]
+                g_img[n_ch - 1, j] = grad_depth[y, x]
         w = np.empty(npx, k.dtype)
         t_before = np.empty(npx, k.dtype)
         inv_keep = np.empty(npx, k.dtype)
         g_f = np.empty(npx, k.dtype)
         ex = np.empty(npx, k.dtype)
         start = tile_offsets[t]
+        for row in range(start + max_last, tile_offsets[t + 1]):
+            for col in range(out_grad.shape[1]):
+                out_grad[row, col] = zero
         slot_f = zero
         for i in range(max_last):
             slot_f += one
@@ -266,3 +275,12 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
             out_grad[row, 3] = d_cb
             out_grad[row, 4] = d_cc
             out_grad[row, 5] = d_o
+
+
+@nb.njit(cache=True)
+def sum_rows(rows, pair_gauss, out):
+    """out[g] += rows[r] for every pair r of Gaussian g = pair_gauss[r] (out [N, K], zeroed)."""
+    for r in range(rows.shape[0]):
+        g = pair_gauss[r]
+        for c in range(rows.shape[1]):
+            out[g, c] += rows[r, c]

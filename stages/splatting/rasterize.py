@@ -3,8 +3,8 @@
     image, depth, alpha = rasterize(means, quats, scales, opacities, features,
                                     cam_from_world, K, width, height, backend="numba")
 
-The numba backend projects and bins in torch/numba, composites in numba and differentiates
-through a torch.autograd.Function whose backward is the hand-written kernel. The same call
+The numba backend projects, bins and composites in numba and differentiates through two
+torch.autograd.Functions (projection, compositing) whose backwards are hand-written kernels. The same call
 maps onto ``gsplat.rasterization(colors=features, sh_degree=None, render_mode="RGB+D")`` on a
 CUDA machine with gsplat installed (``backend="gsplat"``, or ``"auto"``).
 """
@@ -17,7 +17,8 @@ import numpy as np
 import torch
 
 from . import kernels
-from .projection import EPS2D, NEAR, footprint, project
+from .projection import EPS2D, NEAR
+from .projection_kernels import ProjectFast
 from .reference import rasterize_reference
 
 Backend = Literal["auto", "numba", "reference", "gsplat"]
@@ -42,76 +43,75 @@ def resolve_backend(backend: Backend) -> str:
 
 
 class _Composite(torch.autograd.Function):
-    """Tile compositing of projected Gaussians; forward and backward are numba kernels."""
+    """Tile compositing of projected Gaussians; forward and backward are numba kernels.
+
+    Image [H, W, C] and depth [H, W] are separate outputs (the kernels treat the depth as one
+    more channel internally), so autograd never builds zero-filled gradients of slices.
+    """
 
     @staticmethod
-    def forward(ctx, means2d, conics, opac, feats, half, tile_offsets, pair_gauss, width, height,
-                tiles_x):
-        np_args = [t.detach().contiguous().numpy() for t in (means2d, conics, opac, feats, half)]
-        consts = kernels.kernel_constants(np_args[0].dtype)
-        n_ch = feats.shape[1]
-        img = np.zeros((height, width, n_ch), np_args[0].dtype)
-        trans = np.ones((height, width), np_args[0].dtype)
-        last = np.zeros((height, width), np.int64)
-        steps = np.zeros(tile_offsets.shape[0] - 1, np.int64)
+    def forward(ctx, means2d, conics, opac, features, depths, half, tile_offsets, pair_gauss,
+                width, height, tiles_x):
+        np_args = [t.detach().contiguous().numpy() for t in (means2d, conics, opac)]
+        dtype = np_args[0].dtype
+        feats = np.concatenate([features.detach().numpy(), depths.detach().numpy()[:, None]], 1)
+        np_args += [feats, half.numpy()]
+        consts = kernels.kernel_constants(dtype)
+        n_ch = features.shape[1]
+        # every pixel belongs to a tile, so the kernel overwrites all of these
+        img = np.empty((height, width, n_ch), dtype)
+        depth = np.empty((height, width), dtype)
+        trans = np.empty((height, width), dtype)
+        last = np.empty((height, width), np.int64)
+        steps = np.empty(tile_offsets.shape[0] - 1, np.int64)
         kernels.composite_forward(*np_args, tile_offsets, pair_gauss, width, height, tiles_x,
-                                  consts, img, trans, last, steps)
+                                  consts, img, depth, trans, last, steps)
         ctx.np_args, ctx.consts = np_args, consts
         ctx.tiles = (tile_offsets, pair_gauss, width, height, tiles_x)
         ctx.trans, ctx.last = trans, last
         steps_t = torch.from_numpy(steps)
         ctx.mark_non_differentiable(steps_t)
-        return torch.from_numpy(img), torch.from_numpy(1.0 - trans), steps_t
+        return torch.from_numpy(img), torch.from_numpy(depth), torch.from_numpy(1.0 - trans), steps_t
 
     @staticmethod
-    def backward(ctx, grad_img, grad_alpha, _grad_steps):
+    def backward(ctx, grad_img, grad_depth, grad_alpha, _grad_steps):
         tile_offsets, pair_gauss, width, height, tiles_x = ctx.tiles
         means2d, conics, opac, feats, half = ctx.np_args
-        n_ch = feats.shape[1]
-        dtype = torch.from_numpy(means2d[:0]).dtype
-        g_img = (torch.zeros((height, width, n_ch), dtype=dtype) if grad_img is None
-                 else grad_img.contiguous()).numpy()
-        g_alpha = (torch.zeros((height, width), dtype=dtype) if grad_alpha is None
-                   else grad_alpha.contiguous()).numpy()
-        rows = np.zeros((pair_gauss.shape[0], kernels.N_GRAD_GEOM + n_ch), means2d.dtype)
+        n_ch = feats.shape[1]  # features + depth
+        dtype = means2d.dtype
+
+        def cotangent(grad, shape):
+            return np.zeros(shape, dtype) if grad is None else grad.contiguous().numpy()
+
+        rows = np.empty((pair_gauss.shape[0], kernels.N_GRAD_GEOM + n_ch), dtype)
         kernels.composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_gauss, width,
-                                   height, tiles_x, ctx.consts, ctx.trans, ctx.last, g_img,
-                                   g_alpha, rows)
-        per_gauss = torch.zeros((means2d.shape[0], rows.shape[1]), dtype=dtype)
-        per_gauss.index_add_(0, torch.from_numpy(pair_gauss), torch.from_numpy(rows))
-        return (per_gauss[:, 0:2], per_gauss[:, 2:5], per_gauss[:, 5], per_gauss[:, 6:],
-                None, None, None, None, None, None)
-
-
-def _tile_ranges(means2d: torch.Tensor, half: torch.Tensor, tiles_x: int, tiles_y: int):
-    """Inclusive tile index ranges [N, 2] (x, y) covered by each footprint; empty if culled."""
-    with torch.no_grad():
-        culled = half[:, 0] < 0
-        lo = torch.floor((means2d - half) / kernels.TILE)
-        hi = torch.floor((means2d + half) / kernels.TILE)
-        limit = torch.tensor([tiles_x - 1, tiles_y - 1], dtype=means2d.dtype)
-        lo = torch.minimum(torch.clamp(lo, min=0), limit).to(torch.int64)
-        hi = torch.minimum(torch.clamp(hi, min=0), limit).to(torch.int64)
-        hi[culled] = -1
-        lo[culled] = 0
-        return lo.numpy(), hi.numpy()
+                                   height, tiles_x, ctx.consts, ctx.trans, ctx.last,
+                                   cotangent(grad_img, (height, width, n_ch - 1)),
+                                   cotangent(grad_depth, (height, width)),
+                                   cotangent(grad_alpha, (height, width)), rows)
+        per_gauss = np.zeros((means2d.shape[0], rows.shape[1]), dtype)
+        kernels.sum_rows(rows, pair_gauss, per_gauss)
+        per_gauss = torch.from_numpy(per_gauss)
+        return (per_gauss[:, 0:2], per_gauss[:, 2:5], per_gauss[:, 5], per_gauss[:, 6:-1],
+                per_gauss[:, -1], None, None, None, None, None, None)
 
 
 def _rasterize_numba(means, quats, scales, opacities, features, cam_from_world, K, width, height):
-    proj = project(means, quats, scales, cam_from_world, K, width, height)
-    half = footprint(proj, opacities.detach(), width, height)
     tiles_x, tiles_y = math.ceil(width / kernels.TILE), math.ceil(height / kernels.TILE)
-    lo, hi = _tile_ranges(proj.means2d.detach(), half, tiles_x, tiles_y)
-    order = torch.argsort(proj.depths.detach(), stable=True).numpy()
-    tile_offsets, pair_gauss = kernels.bin_tiles(lo, hi, order, tiles_x, tiles_y)
-    opac = torch.where(proj.valid, opacities, torch.zeros_like(opacities))
-    feats = torch.cat([features, proj.depths[:, None]], dim=1)
-    acc, alpha, steps = _Composite.apply(proj.means2d, proj.conics, opac, feats, half,
-                                         tile_offsets, pair_gauss, width, height, tiles_x)
-    meta = {"means2d": proj.means2d, "visible": torch.from_numpy(hi[:, 0] >= 0),
+    means2d, conics, depths, half, lo, hi = ProjectFast.apply(
+        means, quats, scales, opacities, cam_from_world, K, width, height, tiles_x, tiles_y)
+    order = torch.argsort(depths.detach(), stable=True).numpy()
+    lo_np, hi_np = lo.numpy(), hi.numpy()
+    tile_offsets, pair_gauss = kernels.bin_tiles(lo_np, hi_np, order, tiles_x, tiles_y)
+    # Culled Gaussians (behind the camera, degenerate, off-screen) are in no tile list, so their
+    # opacity is never read and gets no gradient: no need to mask it.
+    image, depth, alpha, steps = _Composite.apply(means2d, conics, opacities, features, depths,
+                                                  half, tile_offsets, pair_gauss, width, height,
+                                                  tiles_x)
+    meta = {"means2d": means2d, "visible": torch.from_numpy(hi_np[:, 0] >= 0),
             "n_pairs": int(pair_gauss.shape[0]),
             "pixel_pairs": int(steps.sum()) * kernels.TILE * kernels.TILE}
-    return acc[..., :-1], acc[..., -1], alpha, meta
+    return image, depth, alpha, meta
 
 
 def _rasterize_gsplat(means, quats, scales, opacities, features, cam_from_world, K, width, height):
