@@ -10,10 +10,36 @@ dtype as the data) because a Python float literal would promote float32 math to 
 """
 from __future__ import annotations
 
+import os
+
 import numba as nb
 import numpy as np
+from numba.core import registry as _nb_registry
 
 from .projection import ALPHA_MAX, ALPHA_MIN, T_STOP
+
+
+def _prefer_512_bit_vectors() -> None:
+    """Let LLVM use 512-bit vectors on AVX-512 hosts, whose default LLVM tuning prefers 256-bit
+    ones: the compositing kernels run 15-25% faster on this machine's cores.
+
+    numba fixes its CPU features when it builds its code generator, i.e. at the first @njit in
+    the process; so this acts only if that has not happened yet (else it leaves things as they
+    are, which is merely slower) and if nobody chose NUMBA_CPU_NAME / NUMBA_CPU_FEATURES.
+    """
+    if "NUMBA_CPU_FEATURES" in os.environ or "NUMBA_CPU_NAME" in os.environ:
+        return
+    if "_toplevel_target_context" in vars(_nb_registry.cpu_target):  # code generator exists
+        return
+    import llvmlite.binding as llvm
+
+    features = llvm.get_host_cpu_features()
+    if features.get("avx512f", False):
+        os.environ["NUMBA_CPU_FEATURES"] = features.flatten() + ",-prefer-256-bit"
+        nb.config.reload_config()
+
+
+_prefer_512_bit_vectors()
 
 TILE = 16  # pixels per tile side
 N_GRAD_GEOM = 6  # gradient row layout: d mean_x, d mean_y, d conic a, b, c, d opacity, then C features
