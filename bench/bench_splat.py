@@ -98,7 +98,16 @@ def run_case(backend: str, n: int, width: int, height: int, threads: int, steps:
     return {"backend": backend, "n": n, "width": width, "height": full_height, "threads": threads,
             "seconds": step * band, "cpu_seconds": cpu_times[len(cpu_times) // 2] * band,
             "pixel_pairs": pairs * band, "band_rows": height, "rss_before_mb": rss_before,
-            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
+            "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+            "vector_bits": _numba_vector_bits()}
+
+
+def _numba_vector_bits() -> int:
+    """512 where numba's code generator may use AVX-512 vectors (see splatting/kernels.py), else 256."""
+    from numba.core import registry
+
+    features = registry.cpu_target.target_context.codegen()._tm_features
+    return 512 if "+avx512f" in features and "-prefer-256-bit" in features else 256
 
 
 def _spawn(backend: str, n: int, width: int, height: int, threads: int, steps: int) -> dict:

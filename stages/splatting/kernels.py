@@ -310,3 +310,47 @@ def sum_rows(rows, pair_gauss, out):
         g = pair_gauss[r]
         for c in range(rows.shape[1]):
             out[g, c] += rows[r, c]
+
+
+@nb.njit(cache=True)
+def front_to_back(keys, kept):
+    """Indices [K] of the kept Gaussians (kept [N] bool) in ascending key order, ties in index
+    order (what a stable argsort gives), by an LSD radix sort on 11-bit digits.
+
+    keys [N] uint64: the bit patterns of positive depths, which order like the depths
+    themselves (kept Gaussians lie beyond the near plane). Culled Gaussians are in no tile
+    list, so leaving them out changes no list; a comparison sort of all N cost ~80 ns each.
+    """
+    n_kept = 0
+    for i in range(keys.shape[0]):
+        if kept[i]:
+            n_kept += 1
+    idx = np.empty(n_kept, np.int64)
+    key = np.empty(n_kept, np.uint64)
+    m = 0
+    for i in range(keys.shape[0]):
+        if kept[i]:
+            idx[m] = i
+            key[m] = keys[i]
+            m += 1
+    idx_out = np.empty_like(idx)
+    key_out = np.empty_like(key)
+    mask = np.uint64(2047)
+    for shift in range(0, 64, 11):
+        sh = np.uint64(shift)
+        counts = np.zeros(2049, np.int64)
+        for i in range(n_kept):
+            counts[np.int64((key[i] >> sh) & mask) + 1] += 1
+        if counts.max() == n_kept:  # one digit value for all: this pass would not move anything
+            continue
+        for d in range(1, 2049):
+            counts[d] += counts[d - 1]
+        for i in range(n_kept):
+            d = np.int64((key[i] >> sh) & mask)
+            pos = counts[d]
+            idx_out[pos] = idx[i]
+            key_out[pos] = key[i]
+            counts[d] = pos + 1
+        idx, idx_out = idx_out, idx
+        key, key_out = key_out, key
+    return idx

@@ -100,8 +100,9 @@ def _rasterize_numba(means, quats, scales, opacities, features, cam_from_world, 
     tiles_x, tiles_y = math.ceil(width / kernels.TILE), math.ceil(height / kernels.TILE)
     means2d, conics, depths, half, lo, hi = ProjectFast.apply(
         means, quats, scales, opacities, cam_from_world, K, width, height, tiles_x, tiles_y)
-    order = torch.argsort(depths.detach(), stable=True).numpy()
     lo_np, hi_np = lo.numpy(), hi.numpy()
+    depth_bits = depths.detach().numpy().view(np.uint32 if depths.dtype == torch.float32 else np.uint64)
+    order = kernels.front_to_back(depth_bits.astype(np.uint64), hi_np[:, 0] >= 0)
     tile_offsets, pair_gauss = kernels.bin_tiles(lo_np, hi_np, order, tiles_x, tiles_y)
     # Culled Gaussians (behind the camera, degenerate, off-screen) are in no tile list, so their
     # opacity is never read and gets no gradient: no need to mask it.

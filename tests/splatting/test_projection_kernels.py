@@ -88,3 +88,15 @@ def test_float32_runs_in_float32():
     assert all(o.dtype == torch.float32 for o in outs[:4])
     outs[0].sum().backward()
     assert means.grad.dtype == torch.float32 and torch.isfinite(means.grad).all()
+
+
+def test_front_to_back_is_a_stable_argsort_of_the_kept():
+    rng = np.random.default_rng(0)
+    for dtype, uint in ((np.float32, np.uint32), (np.float64, np.uint64)):
+        depths = (rng.random(5000) * 3 + 0.02).astype(dtype)
+        depths[rng.random(5000) < 0.2] = depths[0]  # many ties: order among them is by index
+        depths[:3] = [1e-2, 2.0 ** -8, 250.0]  # digits in every radix pass
+        kept = rng.random(5000) < 0.9
+        order = kernels.front_to_back(depths.view(uint).astype(np.uint64), kept)
+        ref = torch.argsort(torch.from_numpy(depths), stable=True).numpy()
+        np.testing.assert_array_equal(order, ref[kept[ref]])
