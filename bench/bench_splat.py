@@ -84,7 +84,7 @@ def run_case(backend: str, n: int, width: int, height: int, threads: int, steps:
             image, depth, alpha, meta = rasterize(means, quats, torch.exp(log_scales),
                                                   torch.sigmoid(opacity_logits), feats, torch.eye(4),
                                                   K, width, height, backend=backend, return_meta=True)
-        loss = torch.abs(image - target).mean() + 0.1 * depth.mean()
+        loss = torch.nn.functional.l1_loss(image, target) + 0.1 * depth.mean()
         opt.zero_grad()
         loss.backward()
         opt.step()

@@ -63,7 +63,7 @@ masks:  # read by stage `masks` (stages.masks)
   seed: 0  # Seed of the RANSAC table-plane fit.
 
 splat:  # read by stage `splat` (stages.splat)
-  iterations: 1500  # Optimisation steps, one training view each.
+  iterations: 1300  # Optimisation steps, one training view each (1300: the drill field's held-out PSNR is within 0.1 dB of 1500 iterations', docs/results/splat.md).
   n_threads: 2  # CPU threads for torch and numba (one is sometimes faster on a loaded machine).
   seed: 0  # Seed of every random choice (view order, initial latents, splits): fixed seed, same field.
   backend: auto  # Renderer: auto = gsplat on CUDA when installed, else the numba CPU rasteriser.
@@ -75,6 +75,7 @@ splat:  # read by stage `splat` (stages.splat)
   weight_object: 1.0  # Weight of the object-level feature head (L_obj).
   weight_part: 1.0  # Weight of the part-level feature head (L_part).
   weight_background: 0.5  # Background constraint of the distilled features: weight of the squared decoded norm where a head's teacher map is zero (and of (norm - 1)^2 where it is a unit vector), relative to that head's cosine loss; 0 = cosine on covered pixels only.
+  background_penalty: squared_norm  # Penalty of the decoded feature where the teacher is zero: its squared norm, or its norm (whose pull does not fade near zero).
   lambda_dense: 0.5  # Weight lambda of the dense backbone (DINO-like) feature head (L_dense).
   lambda_dssim: 0.2  # Share of D-SSIM in the colour loss (3DGS: 0.2).
   background: 0.0  # Grey level (0..1) composited behind the Gaussians.

@@ -9,8 +9,9 @@ from typing import Literal
 class SplatParams:
     """Training settings of the feature Gaussian field (config section ``splat``)."""
 
-    iterations: int = 1500
-    """Optimisation steps, one training view each."""
+    iterations: int = 1300
+    """Optimisation steps, one training view each (1300: the drill field's held-out PSNR is
+    within 0.1 dB of 1500 iterations', docs/results/splat.md)."""
     n_threads: int = 2
     """CPU threads for torch and numba (one is sometimes faster on a loaded machine)."""
     seed: int = 0
@@ -19,9 +20,6 @@ class SplatParams:
     """Renderer: auto = gsplat on CUDA when installed, else the numba CPU rasteriser."""
     downscale: int = 1
     """Integer factor by which images are area-averaged before training (1 = full size)."""
-    coarse_iterations: int = 0
-    """The first this many iterations render and compare at half resolution (images
-    area-averaged 2x); 0 = every iteration at full size."""
     heldout_every: int = 8
     """Views with index % heldout_every == 0 are held out for evaluation (0 = none)."""
     latent_dim: int = 16

@@ -261,13 +261,10 @@ def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, exte
               width, height, gen, rng):
     targets = _FeatureTargets({k: torch.from_numpy(np.asarray(v))
                                for k, v in (feature_maps or {}).items()})
-    view_targets: dict[tuple[int, bool], tuple] = {}
+    view_targets: dict[int, tuple] = {}
     device = gauss["means"].device
     cfw_t = torch.tensor(cam_from_world, dtype=torch.float32, device=device)
     K_t = torch.tensor(K, dtype=torch.float32, device=device)
-    coarse = p.coarse_iterations > 0 and width % 2 == 0 and height % 2 == 0
-    K_half = K_t.clone()
-    K_half[:, :2] /= 2.0  # area-averaged 2x: pixel coordinates halve, centres stay at +0.5
     n = gauss["means"].shape[0]
     grad_sum, grad_count = torch.zeros(n, device=device), torch.zeros(n, device=device)
     ndc_from_px = torch.tensor([width / 2.0, height / 2.0], device=device)
@@ -283,23 +280,16 @@ def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, exte
         for group in opt.param_groups:  # 3DGS: exponential decay of the means' step, 100x overall
             if group["name"] == "means":
                 group["lr"] = lr0 * 0.01 ** (it / max(1, p.iterations - 1))
-        # Coarse-to-fine: early iterations at half size cost about a quarter and the field is
-        # still blurry then; the rest refine at full size.
-        half = coarse and it < p.coarse_iterations
-        w_it, h_it = (width // 2, height // 2) if half else (width, height)
-        image, _depth, alpha, meta = _render(gauss, cfw_t[v], (K_half if half else K_t)[v],
-                                             w_it, h_it, p, meta=True)
+        image, _depth, alpha, meta = _render(gauss, cfw_t[v], K_t[v], width, height, p, meta=True)
         means2d = meta["means2d"]
         if means2d is not None and means2d.requires_grad:
             means2d.retain_grad()
-        if (v, half) not in view_targets:          # constant per view: computed once
+        if v not in view_targets:                  # constant per view: computed once
             gt = torch.from_numpy(rgb[v]).to(device).float() / 255.0
-            if half:
-                gt = gt.reshape(h_it, 2, w_it, 2, 3).mean(dim=(1, 3))
-            view_targets[(v, half)] = (gt, ssim_target_moments(gt))
-        gt, gt_moments = view_targets[(v, half)]
+            view_targets[v] = (gt, ssim_target_moments(gt))
+        gt, gt_moments = view_targets[v]
         pred = image[..., :3] + (1.0 - alpha)[..., None] * p.background
-        l1 = torch.abs(pred - gt).mean()
+        l1 = F.l1_loss(pred, gt)
         d_ssim = 1 - ssim(pred, gt, target_moments=gt_moments)
         loss = (1 - p.lambda_dssim) * l1 + p.lambda_dssim * d_ssim
         feat_loss = torch.zeros((), device=device)
@@ -311,7 +301,7 @@ def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, exte
         opt.step()
         if means2d is not None and means2d.grad is not None:
             with torch.no_grad():
-                g = means2d.grad.reshape(-1, 2) * (ndc_from_px * (0.5 if half else 1.0))
+                g = means2d.grad.reshape(-1, 2) * ndc_from_px
                 # an unseen Gaussian's screen gradient is zero: no masked writes needed
                 grad_sum += g.norm(dim=1)
                 grad_count += meta["visible"].reshape(-1).to(device)

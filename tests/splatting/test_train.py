@@ -45,18 +45,6 @@ def test_training_reduces_loss_and_fits_heldout_views(scene):
     assert out["heldout_rgb"].shape == (3, 48, 64, 3)
 
 
-def test_coarse_to_fine_training_fits_the_heldout_views_too(scene):
-    """Half the iterations at half resolution: the same PSNR bound on full-size views."""
-    rgb, cfw, K, _, points, colors = scene
-    params = SplatParams(iterations=150, densify_from=50, densify_until=100, densify_every=50,
-                         n_threads=1, coarse_iterations=75)
-    out = train_gaussians(rgb, cfw, K, points, colors, None, params)
-    assert out["heldout_rgb"].shape == (3, 48, 64, 3)
-    assert out["psnr_heldout"] > 28.0, out["psnr_heldout"]
-    # the curve's per-iteration PSNR is against the half-size target while coarse
-    assert np.isfinite(out["curve"][:75, 3]).all()
-
-
 def test_latent_distillation_learns_the_feature_maps(scene):
     rgb, cfw, K, _, points, colors = scene
     maps = _feature_maps(rgb)
