@@ -355,8 +355,8 @@ def _pool_to(image: torch.Tensor, h: int, w: int) -> torch.Tensor:
 
 def _feature_loss(latent_img, targets: _FeatureTargets, v, decoder, p: SplatParams) -> torch.Tensor:
     """Sum over heads of weight x [(1 - cosine) on pixels whose target is non-zero, plus
-    weight_background x (mean squared norm of the prediction where the target is zero +
-    mean squared norm error where it is not)].
+    weight_background x (mean squared norm, or norm with ``background_penalty="norm"``, of
+    the prediction where the target is zero + mean squared norm error where it is not)].
 
     The second term is the background constraint in 3D: the teacher maps are zero outside
     every mask of a level, and without it the decoder is free to give the table and the
@@ -368,7 +368,7 @@ def _feature_loss(latent_img, targets: _FeatureTargets, v, decoder, p: SplatPara
     Each head is linear on the shared hidden layer h [P, H] (pred = h W^T + b, W [D, H]),
     so pred . t = h . (t W) + t . b and |pred|^2 = h^T (W^T W) h + 2 h . (W^T b) + b . b:
     the loss never forms pred [P, D] (D = 384 >> H = 64), the same values at a fraction of
-    the cost (docs/benchmarks/splat.md).
+    the cost (docs/results/splat.md, session 4).
     """
     total = torch.zeros((), device=latent_img.device)
     hidden_cache: dict[tuple[int, int], torch.Tensor] = {}
