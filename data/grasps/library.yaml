@@ -113,6 +113,8 @@ grasp_types:
     functional_finger: index_finger
     preshape: [1.30, 0.00, 0.10, 0.30, 0.30, 0.30]
     targets: [1.30, 0.30, 0.30, 0.70, 0.70, 0.70]
+    # the mouse, clicked palm-down where it lies: calibrated with its own placement (calibrate.py)
+    part_targets: {mouse_button: [0.0961, 0.0068, 0.1445, 0.5539, 0.0643, 0.5198]}
     tighten: []
     press: {actuator: index, target_rad: 1.00}
   grasptype_11:

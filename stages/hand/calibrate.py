@@ -61,6 +61,23 @@ CALIBRATIONS = {
                                  [0, 0, 1, 0.281],
                                  [0, 0, 0, 1]],
     },
+    ("grasptype_10", "index_finger", "mouse_button"): {
+        "source": "library mouse lying flat at the origin, button anchor as p1 "
+                  "(combination_case('click', 'mouse')); a palm-down seed (fingers along the "
+                  "mouse's forward axis, index pad 5 mm above the button, fingertips tilted "
+                  "5 deg down: 16/20 seed-0 trials clicked in place), then "
+                  "stages.hand.placement_search --candidates 0 --local 40 --trials 5 "
+                  "--trial-seed 1 --shift-m 0.008 --turn-deg 8 --joint-rad 0.2: 20/20 seed-0 "
+                  "trials clicked with the mouse kept within 1 cm",
+        "p1": [0.03, 0.0, 0.03],
+        # Click x surface: z = the button's press direction (down), y = the mouse's long axis
+        # toward its centre.
+        "local_frame": [[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
+        "world_from_hand_base": [[0.161438, -0.028191, -0.98648, -0.119369],
+                                 [0.057023, 0.998188, -0.019194, -0.026757],
+                                 [0.985234, -0.053153, 0.162753, 0.09347],
+                                 [0, 0, 0, 1]],
+    },
     ("grasptype_7", "none"): {
         "source": "library bottle upright at the origin, ideal hold keypoint (p1 on the body's "
                   "side facing the approach, combination_case('hold', 'bottle')); "

@@ -7,7 +7,8 @@
 
 ``grasp`` holds the grasp stage's wrist pose R [3, 3], T [3] (metres, table frame; the wrist
 frame of stages/hand/templates.py), grasp_type (g_t), force (g_f), functional_finger (g_r),
-kappa, part (g_a) and optionally J [6] / F [6] from the library; the grasp stage's record
+kappa, part (g_a), tau (the part's topology: a click on a "surface" tool is made in place)
+and optionally J [6] / F [6] from the library; the grasp stage's record
 itself (keys g_t, g_f, g_r, g_a) is accepted as is.
 """
 from __future__ import annotations
@@ -179,7 +180,10 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
         camera = look_at_camera(lookat, 0.6, azimuth, -18.0)
         snap = lambda data: shooter.frame(data, camera)  # noqa: E731
     timing = params.timing
-    if kappa == "open":  # a cap or valve is turned in place: no lift, the grip is kept
+    # A cap or valve is turned in place, and a surface tool (mouse, switch) is clicked where it
+    # lies: no lift, the hand keeps its grip (or its press) through lift and hold.
+    in_place = kappa == "open" or (kappa == "click" and grasp.get("tau") == "surface")
+    if in_place:
         timing = replace(timing, lift_m=0.0)
     rollout = run_phases(scene, exec_plan, target, timing, functional_part, snap)
     direction = None
@@ -188,11 +192,14 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
         # of its axis along the approach (the joint's world axis at the end of the rollout)
         joint_axis = scene.data.xaxis[obj["joints"][functional_part]]
         direction = float(np.sign(twist) * np.sign(joint_axis @ approach)) or None
-    gravity = gravity_test(scene, target, params.verdict) if params.gravity_test else None
+    gravity = None
+    if params.gravity_test and not in_place:  # nothing is lifted: no hand-object pair to turn
+        gravity = gravity_test(scene, target, params.verdict)
     frange = None
     if functional_part is not None:
         frange = tuple(float(v) for v in scene.model.jnt_range[obj["joints"][functional_part]])
-    verdict = judge(rollout, kappa, frange, gravity, params.verdict, open_direction=direction)
+    verdict = judge(rollout, kappa, frange, gravity, params.verdict, open_direction=direction,
+                    in_place=in_place and kappa != "open")
     verdict["functional_part"] = functional_part
     if reach is not None:
         verdict["checks"]["reachable"] = reach["reachable"]

@@ -5,7 +5,8 @@ hold:  the object rose >= 10 cm and stayed within 1 cm of its grasp pose relativ
        penetration), then stayed in the hand under gravity from six
        directions (DexGraspNet: identity, z pi, z +-pi/2, x +-pi/2 of the gravity vector).
 press/click: the functional joint travelled >= 50 % of its range beyond its rest value while
-       the object was held.
+       the object was held; a click on a surface tool (a mouse, a switch) is made in place:
+       the object stays on the table within 1 cm of where the coarse grasp left it instead.
 open:  the cap or valve joint turned >= 30 deg by the twist (from its start, in the twist's
        direction, and stayed turned); no lift needed.
 Also: penetration depth (deepest hand-object contact, m) and slip (object drift in the hand
@@ -94,7 +95,7 @@ def _rot(axis: str, angle: float) -> np.ndarray:
 
 def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | None,
           gravity: dict[str, bool] | None, params: VerdictParams = VerdictParams(),
-          open_direction: float | None = None) -> dict:
+          open_direction: float | None = None, in_place: bool = False) -> dict:
     """The verdict dict {success, checks: {...}, penetration_m, slip_m, ...}.
 
     kappa: press | click | open | hold; functional_range: (low, high) of the functional joint
@@ -103,6 +104,10 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
     (open only): a turn counts from the start of the twist and in that direction only, so
     that fingers spinning a loose cap while closing, or a turn the wrong way, is no opening.
     None: either direction counts (still from the start of the twist).
+    in_place: press/click without a lift (surface tools): "held" means the object stayed
+    within hold_tolerance_m of its pose at the end of the coarse grasp through the lift and
+    hold phases (the hand keeps still there), without penetrating the hand beyond
+    hold_max_penetration_m.
     """
     arr = rollout.as_arrays()
     phase = arr["phase"]
@@ -119,10 +124,19 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
                                 - rel_grasp[:3, 3]))
     lifted = rise >= params.lift_min_m
     penetration_held = float(arr["penetration_m"][hold_idx].max())
-    held = bool(lifted and drift <= params.hold_tolerance_m
-                and penetration_held <= params.hold_max_penetration_m)
+    if in_place:
+        kept = np.isin(phase, [PHASES.index("lift"), PHASES.index("hold")])
+        moved = np.linalg.norm(arr["object_pose"][kept, :3, 3]
+                               - arr["object_pose"][grasp_end, :3, 3], axis=1)
+        held = bool(kept.any() and moved.max() <= params.hold_tolerance_m
+                    and penetration_held <= params.hold_max_penetration_m)
+    else:
+        held = bool(lifted and drift <= params.hold_tolerance_m
+                    and penetration_held <= params.hold_max_penetration_m)
     gravity_ok = bool(gravity) and all(gravity.values())
     checks = {"lifted": bool(lifted), "held_2s": held, "gravity_6dir": gravity_ok}
+    if in_place:
+        checks["in_place"] = True
     q = arr["functional_q"]
     travel = 0.0
     if functional_range is not None and not np.all(np.isnan(q)):

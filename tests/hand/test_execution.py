@@ -161,3 +161,18 @@ def test_execution_is_deterministic():
                                   b.rollout.as_arrays()["object_pose"])
     assert {k: v for k, v in a.verdict.items() if k != "sim_seconds"} == \
         {k: v for k, v in b.verdict.items() if k != "sim_seconds"}
+
+
+def test_the_mouse_is_clicked_in_place_and_only_by_the_press():
+    from stages.hand.verdicts import judge
+
+    objects, _, grasp, _ = combination_case("click", "mouse")
+    fast = dataclasses.replace(FAST, timing=PhaseTiming(hold_s=0.5))
+    clicked = execute_grasp(objects, "mouse", grasp, fast).verdict
+    assert clicked["checks"]["in_place"] and not clicked["checks"]["lifted"]
+    assert clicked["checks"]["pressed"] and clicked["success"]
+    # The same placement without the index's press motion leaves the button up.
+    resting = execute_grasp(objects, "mouse", {**grasp, "kappa": "hold"}, fast)
+    button_range_m = (0.0, 0.0008)  # stages/scene/primitives.py mouse()
+    as_click = judge(resting.rollout, "click", button_range_m, None, in_place=True)
+    assert not as_click["checks"]["pressed"] and not as_click["success"]

@@ -1,4 +1,5 @@
-"""Verdict rules on hand-made rollouts: the open turn, the hold's penetration bound."""
+"""Verdict rules on hand-made rollouts: the open turn, the hold's penetration bound, the
+in-place click."""
 import numpy as np
 
 from stages.hand.phases import PHASES, Rollout
@@ -8,10 +9,11 @@ CAP_RANGE = (-2 * np.pi, 2 * np.pi)
 
 
 def _rollout(turn_by_phase: dict[str, float], rise_m: float = 0.0,
-             penetration_m: float = 0.0) -> Rollout:
+             penetration_m: float = 0.0, push_m: float = 0.0) -> Rollout:
     """Ten samples per phase; the cap angle moves linearly by turn_by_phase[phase] (rad) in
     that phase; hand and object rise together by rise_m in the lift and stay put in the
-    hand; the hand sinks penetration_m into the object from the coarse grasp on."""
+    hand; the hand sinks penetration_m into the object from the coarse grasp on; the object
+    (not the hand) slides push_m along x in the functional phase."""
     r = Rollout()
     q = 0.0
     for index, name in enumerate(PHASES):
@@ -23,8 +25,11 @@ def _rollout(turn_by_phase: dict[str, float], rise_m: float = 0.0,
             r.phase.append(index)
             r.qpos_hand.append(np.zeros(12))
             r.ctrl.append(np.zeros(6))
+            r.hand_pose.append(pose.copy())
+            if index >= PHASES.index("functional"):
+                pose[0, 3] = push_m * (1.0 if index > PHASES.index("functional")
+                                       else 0.5)
             r.object_pose.append(pose)
-            r.hand_pose.append(pose)
             r.functional_q.append(q)
             r.contact_force.append(np.zeros(6))
             r.penetration_m.append(penetration_m if index >= PHASES.index("coarse grasp")
@@ -61,3 +66,23 @@ def test_a_hold_that_sinks_the_object_into_the_hand_is_no_hold():
     squeezed = judge(_rollout({}, rise_m=0.15, penetration_m=0.03), "hold", None, gravity)
     assert not squeezed["checks"]["held_2s"] and not squeezed["success"]
     assert squeezed["penetration_m"] == 0.03
+
+
+BUTTON_RANGE = (0.0, 0.004)  # a mouse button's travel, m
+
+
+def _click(**kw):
+    return judge(_rollout(**kw), "click", BUTTON_RANGE, None, in_place=True)
+
+
+def test_an_in_place_click_needs_the_button_down_and_the_tool_left_where_it_lay():
+    clicked = _click(turn_by_phase={"functional": 0.003})
+    assert clicked["success"] and clicked["checks"]["in_place"]
+    assert not clicked["checks"]["lifted"]  # nothing is lifted, yet the tool counts as held
+    assert not _click(turn_by_phase={"functional": 0.001})["checks"]["pressed"]
+    # the button pressed while the tool was pushed 2 cm across the table: no click
+    pushed = _click(turn_by_phase={"functional": 0.003}, push_m=0.02)
+    assert not pushed["checks"]["held_2s"] and not pushed["success"]
+    # a lifting click (not in place) of the same rollout fails: the tool never rose
+    lifted = judge(_rollout({"functional": 0.003}), "click", BUTTON_RANGE, None)
+    assert not lifted["success"]
