@@ -2,8 +2,10 @@
 
     .venv/bin/python bench/bench_splat.py [--threads 2] [--write docs/benchmarks/splat.md]
 
-One step = render RGB + 16-d latent (19 channels, plus depth) of one view, an L1 loss, the
-backward pass and an Adam update: what the splat stage does per iteration. Each (backend,
+One step = render RGB + 16-d latent (19 channels, plus depth) of one view, an L1 loss (the
+project's fused L1, ``stages.splatting.losses.l1_loss``, which the splat stage trains its colour
+with) plus 0.1 x mean depth, the backward pass and an Adam update: what the splat stage does per
+iteration. Each (backend,
 Gaussians, resolution) case runs in its own process so its peak memory (ru_maxrss) is its own.
 The scene: N Gaussians uniformly in a 2 x 1.5 x 1 m box 3 m in front of the camera (focal =
 width px), log-normal scales ~2 cm x sqrt(10k / N) (so coverage stays comparable across N),
@@ -52,6 +54,7 @@ def run_case(backend: str, n: int, width: int, height: int, threads: int, steps:
     import torch
 
     sys.path.insert(0, str(REPO))
+    from stages.splatting.losses import l1_loss
     from stages.splatting.rasterize import rasterize
     from stages.splatting.reference import rasterize_reference
 
@@ -84,7 +87,7 @@ def run_case(backend: str, n: int, width: int, height: int, threads: int, steps:
             image, depth, alpha, meta = rasterize(means, quats, torch.exp(log_scales),
                                                   torch.sigmoid(opacity_logits), feats, torch.eye(4),
                                                   K, width, height, backend=backend, return_meta=True)
-        loss = torch.nn.functional.l1_loss(image, target) + 0.1 * depth.mean()
+        loss = l1_loss(image, target) + 0.1 * depth.mean()
         opt.zero_grad()
         loss.backward()
         opt.step()

@@ -21,6 +21,7 @@ import torch.nn.functional as F
 from scipy.spatial import cKDTree
 from tqdm import tqdm
 
+from .losses import l1_loss
 from .metrics import psnr, ssim, ssim_target_moments
 from .params import SplatParams
 from .rasterize import rasterize, resolve_backend
@@ -289,7 +290,7 @@ def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, exte
             view_targets[v] = (gt, ssim_target_moments(gt))
         gt, gt_moments = view_targets[v]
         pred = image[..., :3] + (1.0 - alpha)[..., None] * p.background
-        l1 = F.l1_loss(pred, gt)
+        l1 = l1_loss(pred, gt)
         d_ssim = 1 - ssim(pred, gt, target_moments=gt_moments)
         loss = (1 - p.lambda_dssim) * l1 + p.lambda_dssim * d_ssim
         feat_loss = torch.zeros((), device=device)
