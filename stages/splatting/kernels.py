@@ -264,7 +264,32 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
                 trans[j] = tb if use else trans[j]
                 g_f[j] = zero
             row = start + slot
-            for ch in range(n_ch):
+            n_quad = n_ch // 4 * 4
+            for ch in range(0, n_quad, 4):  # channel quads: g_f and w loaded once per quad
+                f0 = feats[g, ch]
+                f1 = feats[g, ch + 1]
+                f2 = feats[g, ch + 2]
+                f3 = feats[g, ch + 3]
+                d_f0 = zero
+                d_f1 = zero
+                d_f2 = zero
+                d_f3 = zero
+                for j in range(j0, j1):
+                    gi0 = g_img[ch, j]
+                    gi1 = g_img[ch + 1, j]
+                    gi2 = g_img[ch + 2, j]
+                    gi3 = g_img[ch + 3, j]
+                    wj = w[j]
+                    g_f[j] += (gi0 * f0 + gi1 * f1) + (gi2 * f2 + gi3 * f3)
+                    d_f0 += gi0 * wj
+                    d_f1 += gi1 * wj
+                    d_f2 += gi2 * wj
+                    d_f3 += gi3 * wj
+                out_grad[row, 6 + ch] = d_f0
+                out_grad[row, 7 + ch] = d_f1
+                out_grad[row, 8 + ch] = d_f2
+                out_grad[row, 9 + ch] = d_f3
+            for ch in range(n_quad, n_ch):
                 f = feats[g, ch]
                 d_f = zero
                 for j in range(j0, j1):
