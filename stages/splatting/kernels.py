@@ -264,8 +264,53 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
                 trans[j] = tb if use else trans[j]
                 g_f[j] = zero
             row = start + slot
-            n_quad = n_ch // 4 * 4
-            for ch in range(0, n_quad, 4):  # channel quads: g_f and w loaded once per quad
+            n_oct = n_ch // 8 * 8
+            for ch in range(0, n_oct, 8):  # channel octets: g_f and w loaded once per octet
+                f0 = feats[g, ch]
+                f1 = feats[g, ch + 1]
+                f2 = feats[g, ch + 2]
+                f3 = feats[g, ch + 3]
+                f4 = feats[g, ch + 4]
+                f5 = feats[g, ch + 5]
+                f6 = feats[g, ch + 6]
+                f7 = feats[g, ch + 7]
+                d_f0 = zero
+                d_f1 = zero
+                d_f2 = zero
+                d_f3 = zero
+                d_f4 = zero
+                d_f5 = zero
+                d_f6 = zero
+                d_f7 = zero
+                for j in range(j0, j1):
+                    gi0 = g_img[ch, j]
+                    gi1 = g_img[ch + 1, j]
+                    gi2 = g_img[ch + 2, j]
+                    gi3 = g_img[ch + 3, j]
+                    gi4 = g_img[ch + 4, j]
+                    gi5 = g_img[ch + 5, j]
+                    gi6 = g_img[ch + 6, j]
+                    gi7 = g_img[ch + 7, j]
+                    wj = w[j]
+                    g_f[j] += ((gi0 * f0 + gi1 * f1) + (gi2 * f2 + gi3 * f3)) + ((gi4 * f4 + gi5 * f5) + (gi6 * f6 + gi7 * f7))
+                    d_f0 += gi0 * wj
+                    d_f1 += gi1 * wj
+                    d_f2 += gi2 * wj
+                    d_f3 += gi3 * wj
+                    d_f4 += gi4 * wj
+                    d_f5 += gi5 * wj
+                    d_f6 += gi6 * wj
+                    d_f7 += gi7 * wj
+                out_grad[row, 6 + ch] = d_f0
+                out_grad[row, 7 + ch] = d_f1
+                out_grad[row, 8 + ch] = d_f2
+                out_grad[row, 9 + ch] = d_f3
+                out_grad[row, 10 + ch] = d_f4
+                out_grad[row, 11 + ch] = d_f5
+                out_grad[row, 12 + ch] = d_f6
+                out_grad[row, 13 + ch] = d_f7
+            n_quad = n_oct + (n_ch - n_oct) // 4 * 4
+            for ch in range(n_oct, n_quad, 4):  # channel quads: g_f and w loaded once per quad
                 f0 = feats[g, ch]
                 f1 = feats[g, ch + 1]
                 f2 = feats[g, ch + 2]
