@@ -229,8 +229,9 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
                 for ch in range(n_ch - 1):
                     g_img[ch, j] = grad_img[y, x, ch]
                 g_img[n_ch - 1, j] = grad_depth[y, x]
+        for j in range(npx):
+            g_alpha[j] *= t_fin[j]  # d alpha_i carries grad_alpha x T_final / (1 - alpha_i)
         w = np.empty(npx, k.dtype)
-        t_before = np.empty(npx, k.dtype)
         inv_keep = np.empty(npx, k.dtype)
         g_f = np.empty(npx, k.dtype)
         ex = np.empty(npx, k.dtype)
@@ -258,7 +259,6 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
                 use = (slot_f < lastj[j]) & (s >= zero) & (al >= a_min)
                 inv = one / (one - al) if use else zero
                 tb = trans[j] * inv
-                t_before[j] = tb
                 inv_keep[j] = inv
                 w[j] = al * tb  # zero where unused (inv = 0)
                 trans[j] = tb if use else trans[j]
@@ -342,34 +342,38 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
                     g_f[j] += gi * f
                     d_f += gi * w[j]
                 out_grad[row, 6 + ch] = d_f
-            d_mx = zero
-            d_my = zero
-            d_ca = zero
-            d_cb = zero
-            d_cc = zero
+            # sums of d_sigma x (dx, dy, dx dx, dx dy, dy dy); the conic enters after the loop
+            s_x = zero
+            s_y = zero
+            s_xx = zero
+            s_xy = zero
+            s_yy = zero
             d_o = zero
             for j in range(j0, j1):
                 dx = mx - px[j]
                 dy = my - py[j]
                 e = ex[j]
                 inv = inv_keep[j]
-                # d image / d alpha_i = f_i T_i - (colour behind i) / (1 - alpha_i), dotted with grad
-                d_al = t_before[j] * g_f[j] - inv * g_behind[j] + g_alpha[j] * t_fin[j] * inv
+                # d image / d alpha_i = f_i T_i - (colour behind i) / (1 - alpha_i), dotted with
+                # grad; T_i = trans[j] where used (elsewhere da is masked to zero below)
+                d_al = trans[j] * g_f[j] + inv * (g_alpha[j] - g_behind[j])
                 g_behind[j] += w[j] * g_f[j]
                 free = (inv != zero) & (o * e < a_max)  # clamped alpha has no gradient
-                da = d_al if free else zero
-                d_o += da * e
-                d_s = -da * o * e
-                d_mx += d_s * (ca * dx + cb * dy)
-                d_my += d_s * (cc * dy + cb * dx)
-                d_ca += d_s * hf * dx * dx
-                d_cb += d_s * dx * dy
-                d_cc += d_s * hf * dy * dy
-            out_grad[row, 0] = d_mx
-            out_grad[row, 1] = d_my
-            out_grad[row, 2] = d_ca
-            out_grad[row, 3] = d_cb
-            out_grad[row, 4] = d_cc
+                de = d_al * e if free else zero
+                d_o += de
+                d_s = -o * de
+                sdx = d_s * dx
+                sdy = d_s * dy
+                s_x += sdx
+                s_y += sdy
+                s_xx += sdx * dx
+                s_xy += sdx * dy
+                s_yy += sdy * dy
+            out_grad[row, 0] = ca * s_x + cb * s_y
+            out_grad[row, 1] = cc * s_y + cb * s_x
+            out_grad[row, 2] = hf * s_xx
+            out_grad[row, 3] = s_xy
+            out_grad[row, 4] = hf * s_yy
             out_grad[row, 5] = d_o
 
 
