@@ -176,15 +176,15 @@ def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gau
             if n_live == zero:
                 break
         out_steps[t] = steps
-        for j in range(npx):
-            y = y0 + j // TILE
-            x = x0 + j % TILE
-            if y < height and x < width:
-                out_trans[y, x] = trans[j]
-                out_last[y, x] = np.int64(last[j])
+        for r in range(min(TILE, height - y0)):
+            for i in range(min(TILE, width - x0)):
+                j = r * TILE + i
+                out_trans[y0 + r, x0 + i] = trans[j]
+                out_last[y0 + r, x0 + i] = np.int64(last[j])
+                out_depth[y0 + r, x0 + i] = acc[n_ch - 1, j]
+                pix = out_img[y0 + r, x0 + i]
                 for ch in range(n_ch - 1):
-                    out_img[y, x, ch] = acc[ch, j]
-                out_depth[y, x] = acc[n_ch - 1, j]
+                    pix[ch] = acc[ch, j]
 
 
 @nb.njit(parallel=True, fastmath=True, cache=True)
