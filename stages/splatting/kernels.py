@@ -136,7 +136,10 @@ def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gau
         trans = np.ones(npx, k.dtype)
         last = np.zeros(npx, k.dtype)
         weight = np.empty(npx, k.dtype)
-        acc = np.zeros((n_ch, npx), k.dtype)
+        # even and odd channels in two arrays: one pass over the pixels updates a channel pair
+        # (LLVM checks at run time that the two do not overlap, which it cannot within one array)
+        acc_e = np.zeros(((n_ch + 1) // 2, npx), k.dtype)
+        acc_o = np.zeros(((n_ch + 1) // 2, npx), k.dtype)
         start, end = tile_offsets[t], tile_offsets[t + 1]
         steps = 0
         slot_f = zero
@@ -167,10 +170,20 @@ def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gau
                 lv = zero if stop else live[j]
                 n_stop += live[j] - lv
                 live[j] = lv
-            for ch in range(n_ch):
-                f = feats[g, ch]
+            for c2 in range(n_ch // 2):
+                f_e = feats[g, 2 * c2]
+                f_o = feats[g, 2 * c2 + 1]
+                a_e = acc_e[c2]
+                a_o = acc_o[c2]
                 for j in range(j0, j1):
-                    acc[ch, j] += f * weight[j]
+                    wj = weight[j]
+                    a_e[j] += f_e * wj
+                    a_o[j] += f_o * wj
+            if n_ch % 2 == 1:
+                f_e = feats[g, n_ch - 1]
+                a_e = acc_e[n_ch // 2]
+                for j in range(j0, j1):
+                    a_e[j] += f_e * weight[j]
             steps = slot + 1
             n_live -= n_stop
             if n_live == zero:
@@ -181,10 +194,14 @@ def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gau
                 j = r * TILE + i
                 out_trans[y0 + r, x0 + i] = trans[j]
                 out_last[y0 + r, x0 + i] = np.int64(last[j])
-                out_depth[y0 + r, x0 + i] = acc[n_ch - 1, j]
+                d = n_ch - 1
+                out_depth[y0 + r, x0 + i] = acc_o[d // 2, j] if d % 2 else acc_e[d // 2, j]
                 pix = out_img[y0 + r, x0 + i]
-                for ch in range(n_ch - 1):
-                    pix[ch] = acc[ch, j]
+                for c2 in range((n_ch - 1) // 2):
+                    pix[2 * c2] = acc_e[c2, j]
+                    pix[2 * c2 + 1] = acc_o[c2, j]
+                if (n_ch - 1) % 2 == 1:
+                    pix[n_ch - 2] = acc_e[(n_ch - 2) // 2, j]
 
 
 @nb.njit(parallel=True, fastmath=True, cache=True)
