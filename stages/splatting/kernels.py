@@ -132,14 +132,23 @@ def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gau
             py[j] = (y0 + j // TILE) + hf
         # All per-pixel state is float so the pixel loop vectorises: a stopped pixel gets
         # live = 0 (and stays there), its last transmittance stays in trans.
-        live = np.ones(npx, k.dtype)
-        trans = np.ones(npx, k.dtype)
-        last = np.zeros(npx, k.dtype)
+        # np.empty (then filled): numba hoists it out of the tile loop, np.ones/zeros it does not
+        live = np.empty(npx, k.dtype)
+        trans = np.empty(npx, k.dtype)
+        last = np.empty(npx, k.dtype)
         weight = np.empty(npx, k.dtype)
+        for j in range(npx):
+            live[j] = one
+            trans[j] = one
+            last[j] = zero
         # even and odd channels in two arrays: one pass over the pixels updates a channel pair
         # (LLVM checks at run time that the two do not overlap, which it cannot within one array)
-        acc_e = np.zeros(((n_ch + 1) // 2, npx), k.dtype)
-        acc_o = np.zeros(((n_ch + 1) // 2, npx), k.dtype)
+        acc_e = np.empty(((n_ch + 1) // 2, npx), k.dtype)
+        acc_o = np.empty(((n_ch + 1) // 2, npx), k.dtype)
+        for c2 in range((n_ch + 1) // 2):
+            for j in range(npx):
+                acc_e[c2, j] = zero
+                acc_o[c2, j] = zero
         start, end = tile_offsets[t], tile_offsets[t + 1]
         steps = 0
         slot_f = zero
@@ -225,12 +234,21 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
         y0 = (t // tiles_x) * TILE
         px = np.empty(npx, k.dtype)
         py = np.empty(npx, k.dtype)
-        trans = np.ones(npx, k.dtype)
-        t_fin = np.ones(npx, k.dtype)
-        g_alpha = np.zeros(npx, k.dtype)
-        lastj = np.zeros(npx, k.dtype)
-        g_img = np.zeros((n_ch, npx), k.dtype)
-        g_behind = np.zeros(npx, k.dtype)  # sum_c grad_c x (colour behind the current Gaussian)_c
+        trans = np.empty(npx, k.dtype)
+        t_fin = np.empty(npx, k.dtype)
+        g_alpha = np.empty(npx, k.dtype)
+        lastj = np.empty(npx, k.dtype)
+        g_img = np.empty((n_ch, npx), k.dtype)
+        g_behind = np.empty(npx, k.dtype)  # sum_c grad_c x (colour behind the current Gaussian)_c
+        for j in range(npx):
+            trans[j] = one
+            t_fin[j] = one
+            g_alpha[j] = zero
+            lastj[j] = zero
+            g_behind[j] = zero
+        for ch in range(n_ch):
+            for j in range(npx):
+                g_img[ch, j] = zero
         max_last = 0
         for j in range(npx):
             px[j] = (x0 + j % TILE) + hf
