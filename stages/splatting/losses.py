@@ -15,6 +15,8 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from . import kernels  # noqa: F401  first: it picks numba's vector width before any @njit
+
 # No 'nnan'/'ninf': a NaN in the prediction must reach the loss and its gradient, as in torch.
 _FAST = {"reassoc", "contract", "arcp", "nsz"}
 

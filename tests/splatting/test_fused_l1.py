@@ -74,3 +74,19 @@ def test_other_inputs_go_to_torch():
     target = torch.rand(3, dtype=torch.float64)  # broadcasting: torch's own path
     with pytest.warns(UserWarning):
         assert torch.allclose(l1_loss(pred, target), F.l1_loss(pred, target))
+
+
+def test_importing_the_losses_first_keeps_512_bit_vectors():
+    # kernels.py asks numba for 512-bit vectors on AVX-512 hosts; that works only before the
+    # first @njit of the process, which must not be the losses module's own.
+    import subprocess
+    import sys
+
+    code = ("import stages.splatting.losses\n"
+            "import llvmlite.binding as llvm\n"
+            "from numba.core import registry\n"
+            "f = registry.cpu_target.target_context.codegen()._tm_features\n"
+            "avx512 = llvm.get_host_cpu_features().get('avx512f', False)\n"
+            "print(int(not avx512 or '-prefer-256-bit' in f))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "1"
