@@ -132,11 +132,23 @@ def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gau
             py[j] = (y0 + j // TILE) + hf
         # All per-pixel state is float so the pixel loop vectorises: a stopped pixel gets
         # live = 0 (and stays there), its last transmittance stays in trans.
-        live = np.ones(npx, k.dtype)
-        trans = np.ones(npx, k.dtype)
-        last = np.zeros(npx, k.dtype)
+        # np.empty (then filled): numba hoists it out of the tile loop, np.ones/zeros it does not
+        live = np.empty(npx, k.dtype)
+        trans = np.empty(npx, k.dtype)
+        last = np.empty(npx, k.dtype)
         weight = np.empty(npx, k.dtype)
-        acc = np.zeros((n_ch, npx), k.dtype)
+        for j in range(npx):
+            live[j] = one
+            trans[j] = one
+            last[j] = zero
+        # even and odd channels in two arrays: one pass over the pixels updates a channel pair
+        # (LLVM checks at run time that the two do not overlap, which it cannot within one array)
+        acc_e = np.empty(((n_ch + 1) // 2, npx), k.dtype)
+        acc_o = np.empty(((n_ch + 1) // 2, npx), k.dtype)
+        for c2 in range((n_ch + 1) // 2):
+            for j in range(npx):
+                acc_e[c2, j] = zero
+                acc_o[c2, j] = zero
         start, end = tile_offsets[t], tile_offsets[t + 1]
         steps = 0
         slot_f = zero
@@ -167,24 +179,38 @@ def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gau
                 lv = zero if stop else live[j]
                 n_stop += live[j] - lv
                 live[j] = lv
-            for ch in range(n_ch):
-                f = feats[g, ch]
+            for c2 in range(n_ch // 2):
+                f_e = feats[g, 2 * c2]
+                f_o = feats[g, 2 * c2 + 1]
+                a_e = acc_e[c2]
+                a_o = acc_o[c2]
                 for j in range(j0, j1):
-                    acc[ch, j] += f * weight[j]
+                    wj = weight[j]
+                    a_e[j] += f_e * wj
+                    a_o[j] += f_o * wj
+            if n_ch % 2 == 1:
+                f_e = feats[g, n_ch - 1]
+                a_e = acc_e[n_ch // 2]
+                for j in range(j0, j1):
+                    a_e[j] += f_e * weight[j]
             steps = slot + 1
             n_live -= n_stop
             if n_live == zero:
                 break
         out_steps[t] = steps
-        for j in range(npx):
-            y = y0 + j // TILE
-            x = x0 + j % TILE
-            if y < height and x < width:
-                out_trans[y, x] = trans[j]
-                out_last[y, x] = np.int64(last[j])
-                for ch in range(n_ch - 1):
-                    out_img[y, x, ch] = acc[ch, j]
-                out_depth[y, x] = acc[n_ch - 1, j]
+        for r in range(min(TILE, height - y0)):
+            for i in range(min(TILE, width - x0)):
+                j = r * TILE + i
+                out_trans[y0 + r, x0 + i] = trans[j]
+                out_last[y0 + r, x0 + i] = np.int64(last[j])
+                d = n_ch - 1
+                out_depth[y0 + r, x0 + i] = acc_o[d // 2, j] if d % 2 else acc_e[d // 2, j]
+                pix = out_img[y0 + r, x0 + i]
+                for c2 in range((n_ch - 1) // 2):
+                    pix[2 * c2] = acc_e[c2, j]
+                    pix[2 * c2 + 1] = acc_o[c2, j]
+                if (n_ch - 1) % 2 == 1:
+                    pix[n_ch - 2] = acc_e[(n_ch - 2) // 2, j]
 
 
 @nb.njit(parallel=True, fastmath=True, cache=True)
@@ -208,12 +234,21 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
         y0 = (t // tiles_x) * TILE
         px = np.empty(npx, k.dtype)
         py = np.empty(npx, k.dtype)
-        trans = np.ones(npx, k.dtype)
-        t_fin = np.ones(npx, k.dtype)
-        g_alpha = np.zeros(npx, k.dtype)
-        lastj = np.zeros(npx, k.dtype)
-        g_img = np.zeros((n_ch, npx), k.dtype)
-        g_behind = np.zeros(npx, k.dtype)  # sum_c grad_c x (colour behind the current Gaussian)_c
+        trans = np.empty(npx, k.dtype)
+        t_fin = np.empty(npx, k.dtype)
+        g_alpha = np.empty(npx, k.dtype)
+        lastj = np.empty(npx, k.dtype)
+        g_img = np.empty((n_ch, npx), k.dtype)
+        g_behind = np.empty(npx, k.dtype)  # sum_c grad_c x (colour behind the current Gaussian)_c
+        for j in range(npx):
+            trans[j] = one
+            t_fin[j] = one
+            g_alpha[j] = zero
+            lastj[j] = zero
+            g_behind[j] = zero
+        for ch in range(n_ch):
+            for j in range(npx):
+                g_img[ch, j] = zero
         max_last = 0
         for j in range(npx):
             px[j] = (x0 + j % TILE) + hf
@@ -229,8 +264,9 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
                 for ch in range(n_ch - 1):
                     g_img[ch, j] = grad_img[y, x, ch]
                 g_img[n_ch - 1, j] = grad_depth[y, x]
+        for j in range(npx):
+            g_alpha[j] *= t_fin[j]  # d alpha_i carries grad_alpha x T_final / (1 - alpha_i)
         w = np.empty(npx, k.dtype)
-        t_before = np.empty(npx, k.dtype)
         inv_keep = np.empty(npx, k.dtype)
         g_f = np.empty(npx, k.dtype)
         ex = np.empty(npx, k.dtype)
@@ -258,13 +294,82 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
                 use = (slot_f < lastj[j]) & (s >= zero) & (al >= a_min)
                 inv = one / (one - al) if use else zero
                 tb = trans[j] * inv
-                t_before[j] = tb
                 inv_keep[j] = inv
                 w[j] = al * tb  # zero where unused (inv = 0)
                 trans[j] = tb if use else trans[j]
                 g_f[j] = zero
             row = start + slot
-            for ch in range(n_ch):
+            n_oct = n_ch // 8 * 8
+            for ch in range(0, n_oct, 8):  # channel octets: g_f and w loaded once per octet
+                f0 = feats[g, ch]
+                f1 = feats[g, ch + 1]
+                f2 = feats[g, ch + 2]
+                f3 = feats[g, ch + 3]
+                f4 = feats[g, ch + 4]
+                f5 = feats[g, ch + 5]
+                f6 = feats[g, ch + 6]
+                f7 = feats[g, ch + 7]
+                d_f0 = zero
+                d_f1 = zero
+                d_f2 = zero
+                d_f3 = zero
+                d_f4 = zero
+                d_f5 = zero
+                d_f6 = zero
+                d_f7 = zero
+                for j in range(j0, j1):
+                    gi0 = g_img[ch, j]
+                    gi1 = g_img[ch + 1, j]
+                    gi2 = g_img[ch + 2, j]
+                    gi3 = g_img[ch + 3, j]
+                    gi4 = g_img[ch + 4, j]
+                    gi5 = g_img[ch + 5, j]
+                    gi6 = g_img[ch + 6, j]
+                    gi7 = g_img[ch + 7, j]
+                    wj = w[j]
+                    g_f[j] += ((gi0 * f0 + gi1 * f1) + (gi2 * f2 + gi3 * f3)) + ((gi4 * f4 + gi5 * f5) + (gi6 * f6 + gi7 * f7))
+                    d_f0 += gi0 * wj
+                    d_f1 += gi1 * wj
+                    d_f2 += gi2 * wj
+                    d_f3 += gi3 * wj
+                    d_f4 += gi4 * wj
+                    d_f5 += gi5 * wj
+                    d_f6 += gi6 * wj
+                    d_f7 += gi7 * wj
+                out_grad[row, 6 + ch] = d_f0
+                out_grad[row, 7 + ch] = d_f1
+                out_grad[row, 8 + ch] = d_f2
+                out_grad[row, 9 + ch] = d_f3
+                out_grad[row, 10 + ch] = d_f4
+                out_grad[row, 11 + ch] = d_f5
+                out_grad[row, 12 + ch] = d_f6
+                out_grad[row, 13 + ch] = d_f7
+            n_quad = n_oct + (n_ch - n_oct) // 4 * 4
+            for ch in range(n_oct, n_quad, 4):  # channel quads: g_f and w loaded once per quad
+                f0 = feats[g, ch]
+                f1 = feats[g, ch + 1]
+                f2 = feats[g, ch + 2]
+                f3 = feats[g, ch + 3]
+                d_f0 = zero
+                d_f1 = zero
+                d_f2 = zero
+                d_f3 = zero
+                for j in range(j0, j1):
+                    gi0 = g_img[ch, j]
+                    gi1 = g_img[ch + 1, j]
+                    gi2 = g_img[ch + 2, j]
+                    gi3 = g_img[ch + 3, j]
+                    wj = w[j]
+                    g_f[j] += (gi0 * f0 + gi1 * f1) + (gi2 * f2 + gi3 * f3)
+                    d_f0 += gi0 * wj
+                    d_f1 += gi1 * wj
+                    d_f2 += gi2 * wj
+                    d_f3 += gi3 * wj
+                out_grad[row, 6 + ch] = d_f0
+                out_grad[row, 7 + ch] = d_f1
+                out_grad[row, 8 + ch] = d_f2
+                out_grad[row, 9 + ch] = d_f3
+            for ch in range(n_quad, n_ch):
                 f = feats[g, ch]
                 d_f = zero
                 for j in range(j0, j1):
@@ -272,34 +377,38 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
                     g_f[j] += gi * f
                     d_f += gi * w[j]
                 out_grad[row, 6 + ch] = d_f
-            d_mx = zero
-            d_my = zero
-            d_ca = zero
-            d_cb = zero
-            d_cc = zero
+            # sums of d_sigma x (dx, dy, dx dx, dx dy, dy dy); the conic enters after the loop
+            s_x = zero
+            s_y = zero
+            s_xx = zero
+            s_xy = zero
+            s_yy = zero
             d_o = zero
             for j in range(j0, j1):
                 dx = mx - px[j]
                 dy = my - py[j]
                 e = ex[j]
                 inv = inv_keep[j]
-                # d image / d alpha_i = f_i T_i - (colour behind i) / (1 - alpha_i), dotted with grad
-                d_al = t_before[j] * g_f[j] - inv * g_behind[j] + g_alpha[j] * t_fin[j] * inv
+                # d image / d alpha_i = f_i T_i - (colour behind i) / (1 - alpha_i), dotted with
+                # grad; T_i = trans[j] where used (elsewhere da is masked to zero below)
+                d_al = trans[j] * g_f[j] + inv * (g_alpha[j] - g_behind[j])
                 g_behind[j] += w[j] * g_f[j]
                 free = (inv != zero) & (o * e < a_max)  # clamped alpha has no gradient
-                da = d_al if free else zero
-                d_o += da * e
-                d_s = -da * o * e
-                d_mx += d_s * (ca * dx + cb * dy)
-                d_my += d_s * (cc * dy + cb * dx)
-                d_ca += d_s * hf * dx * dx
-                d_cb += d_s * dx * dy
-                d_cc += d_s * hf * dy * dy
-            out_grad[row, 0] = d_mx
-            out_grad[row, 1] = d_my
-            out_grad[row, 2] = d_ca
-            out_grad[row, 3] = d_cb
-            out_grad[row, 4] = d_cc
+                de = d_al * e if free else zero
+                d_o += de
+                d_s = -o * de
+                sdx = d_s * dx
+                sdy = d_s * dy
+                s_x += sdx
+                s_y += sdy
+                s_xx += sdx * dx
+                s_xy += sdx * dy
+                s_yy += sdy * dy
+            out_grad[row, 0] = ca * s_x + cb * s_y
+            out_grad[row, 1] = cc * s_y + cb * s_x
+            out_grad[row, 2] = hf * s_xx
+            out_grad[row, 3] = s_xy
+            out_grad[row, 4] = hf * s_yy
             out_grad[row, 5] = d_o
 
 
