@@ -59,17 +59,29 @@ class QueryParams:
     voted, it counts as absent (exit 2 naming the tools the scene supports). 0: off. On the
     7 benchmark scenes k = 2 keeps all 25 present tools and rejects 95 of the 115 absent
     ones (k = 1: 23 and 102; docs/results/lsr.md)."""
+    part_neighbours: int = 1
+    """Part-level cosines of each tool Gaussian are averaged over its this many nearest tool
+    Gaussians (itself included) before the relevance: a Gaussian's decoded feature is noisy,
+    its neighbours' mean less so (the AUC of "bottle head" Gaussians against the rest of the
+    bottle rises from 0.69 to 0.92 at 32; LSR changes stay within the retraining noise,
+    docs/results/lsr.md). 1: off (published)."""
+    part_peak_fraction: float = 0.0
+    """> 0: p1 is the peak of the part relevance (weighted centroid of this fraction of the
+    tool's most relevant Gaussians, snapped to one of them), the part cluster the one holding
+    it; 0: p1 is the centroid of the most confident part cluster (published rule)."""
     table_clearance_m: float = 0.005
     """Gaussians lower than this above the table plane (table frame z = 0) are the table or
     below it and never part of a tool, metres. Table Gaussians next to a tool take on its
     features in training (their pixels carry no feature target) and would join its cluster."""
 
     def __post_init__(self) -> None:
-        for name in ("threshold", "object_threshold", "min_opacity"):
+        for name in ("threshold", "object_threshold", "min_opacity", "part_peak_fraction"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"query.{name} must lie in [0, 1], got {getattr(self, name)}")
         if self.temperature <= 0 or self.object_eps_m <= 0 or self.part_eps_m <= 0:
             raise ValueError("query.temperature, object_eps_m and part_eps_m must be > 0")
+        if self.part_neighbours < 1:
+            raise ValueError(f"query.part_neighbours must be >= 1, got {self.part_neighbours}")
         if self.verify_top_k < 0:
             raise ValueError(f"query.verify_top_k must be >= 0, got {self.verify_top_k}")
 
@@ -78,7 +90,9 @@ class QueryParams:
                             part_threshold=self.threshold, object_eps_m=self.object_eps_m,
                             object_min_points=self.object_min_points, part_eps_m=self.part_eps_m,
                             part_min_points=self.part_min_points, min_opacity=self.min_opacity,
-                            cluster_score=self.cluster_score, verify_top_k=self.verify_top_k)
+                            cluster_score=self.cluster_score, verify_top_k=self.verify_top_k,
+                            part_neighbours=self.part_neighbours,
+                            part_peak_fraction=self.part_peak_fraction)
 
 
 def text_of(name: str) -> str:

@@ -12,7 +12,8 @@ from typing import Callable, Union
 import numpy as np
 
 from stages.geometry.clustering import ClusterScore, clusters_by_confidence, snap_to_nearest
-from stages.geometry.relevance import cosines, minmax_normalise, relevance
+from stages.geometry.relevance import (cosines, minmax_normalise, relevance,
+                                       relevance_of_cosines)
 
 
 @dataclass(frozen=True)
@@ -30,6 +31,11 @@ class LocateParams:
     verify_top_k: with the other tools' names given, the chosen tool cluster's Gaussians vote
         (each for the name of highest cosine); the query's tool must be among the k most voted
         names, else the tool counts as absent (NotLocated). 0 turns the check off.
+    part_neighbours: each tool Gaussian's part-level cosines are averaged over its this many
+        nearest tool Gaussians (itself included) before the relevance; 1 turns it off.
+    part_peak_fraction: > 0: p1 is the relevance peak (the weighted centroid of this fraction
+        of the tool's Gaussians with the highest part relevance, snapped to one of them) and
+        the part cluster the one holding it; 0: p1 is the top cluster's centroid (published).
     """
 
     temperature: float = 0.5
@@ -42,6 +48,21 @@ class LocateParams:
     min_opacity: float = 0.1
     cluster_score: ClusterScore = "sum"
     verify_top_k: int = 2
+    part_neighbours: int = 1
+    part_peak_fraction: float = 0.0
+
+
+def neighbourhood_mean(points: np.ndarray, values: np.ndarray, k: int) -> np.ndarray:
+    """values [M, C] averaged over each point's k nearest points (itself included; points
+    [M, 3] m). A Gaussian's decoded feature rests on the few pixels it covers and is noisy;
+    its neighbours on the same surface see the same part from other pixels and views."""
+    k = min(int(k), len(points))
+    if k <= 1:
+        return values
+    from scipy.spatial import cKDTree
+
+    _, neighbours = cKDTree(points).query(points, k=k)
+    return values[neighbours].mean(axis=1)
 
 
 class NotLocated(ValueError):
@@ -136,7 +157,10 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
 
     tool_part_features = (part_features(object_index) if callable(part_features)
                           else part_features[object_index])
-    part_raw = relevance(tool_part_features, part_embedding, negative_embeddings, p.temperature)
+    part_cos = cosines(tool_part_features,
+                       np.vstack([np.asarray(part_embedding)[None, :], negative_embeddings]))
+    part_raw = relevance_of_cosines(
+        neighbourhood_mean(means[object_index], part_cos, p.part_neighbours), p.temperature)
     part_norm = minmax_normalise(part_raw)
     part_rel = np.zeros(n, dtype=np.float32)
     part_rel[object_index] = part_norm
@@ -148,13 +172,27 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
                          f"no part cluster inside the tool ({len(object_index)} Gaussians, "
                          f"{len(inside)} above {p.part_threshold} after normalisation; best raw "
                          f"part relevance {float(part_raw.max()):.3f})")
-    part_index = np.sort(object_index[inside[part_clusters[0].index]])
-    # the centroid of a curved part lies inside it: snap to the part's nearest Gaussian
-    p1, k = snap_to_nearest(part_clusters[0].centroid, means[part_index])
-    return Located(p1=p1, p1_index=int(part_index[k]), object_index=object_index,
+    chosen = part_clusters[0]
+    if p.part_peak_fraction > 0:
+        # p1 at the relevance peak: the top fraction's weighted centroid, snapped to one of them
+        top = np.argsort(-part_norm, kind="stable")[:max(3, int(p.part_peak_fraction
+                                                                * len(part_norm)))]
+        weights = part_norm[top] + 1e-12
+        peak = (means[object_index[top]] * weights[:, None]).sum(0) / weights.sum()
+        p1, k = snap_to_nearest(peak, means[object_index[top]])
+        p1_index = int(object_index[top[k]])
+        holding = [c for c in part_clusters if p1_index in set(object_index[inside[c.index]])]
+        chosen = holding[0] if holding else chosen
+        part_index = np.sort(object_index[inside[chosen.index]])
+    else:
+        part_index = np.sort(object_index[inside[chosen.index]])
+        # the centroid of a curved part lies inside it: snap to the part's nearest Gaussian
+        p1, k = snap_to_nearest(chosen.centroid, means[part_index])
+        p1_index = int(part_index[k])
+    return Located(p1=p1, p1_index=p1_index, object_index=object_index,
                    part_index=part_index, object_relevance=obj_rel, part_relevance=part_rel,
                    object_confidence=clusters[0].confidence,
-                   part_confidence=part_clusters[0].confidence,
+                   part_confidence=chosen.confidence,
                    object_clusters=len(clusters), part_clusters=len(part_clusters))
 
 

@@ -28,6 +28,11 @@ def relevance(features: np.ndarray, positive: np.ndarray, negatives: np.ndarray,
                  sigmoid((cos_q - max_k cos_k) / T).
     """
     cos = cosines(features, np.vstack([np.asarray(positive)[None, :], np.asarray(negatives)]))
+    return relevance_of_cosines(cos, temperature)
+
+
+def relevance_of_cosines(cos: np.ndarray, temperature: float) -> np.ndarray:
+    """relevance() from cosines [N, 1 + K] (column 0: the query, then the negatives)."""
     margin = cos[:, 0] - cos[:, 1:].max(axis=1)
     return (1.0 / (1.0 + np.exp(-margin / temperature))).astype(np.float32)
 

@@ -18,3 +18,7 @@ _os.environ.setdefault("NUMBA_CACHE_DIR", str(_Path(__file__).resolve().parents[
 _os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 # numba would first try TBB, whose installed version it rejects with a warning; OpenMP works.
 _os.environ.setdefault("NUMBA_THREADING_LAYER", "omp")
+
+# numba fixes its CPU features at the first @njit of the process; importing the kernels now
+# lets them choose (512-bit vectors on AVX-512 hosts) before any sibling module's @njit does.
+from . import kernels as _kernels  # noqa: E402,F401

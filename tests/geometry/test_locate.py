@@ -172,3 +172,34 @@ def test_a_cluster_that_votes_for_another_tool_is_not_the_tool(scene):
                         params=replace(LocateParams(), verify_top_k=1),
                         other_tool_embeddings=np.stack([emb["hammer"], emb["knife"]]))
     assert np.mean(scene["obj"][found.object_index] == "drill") > 0.99
+
+
+def _top_purity(found, scene, part, fraction=0.05):
+    """Share of the tool's top `fraction` part-relevance Gaussians that lie on `part`."""
+    index = found.object_index
+    top = index[np.argsort(-found.part_relevance[index])[:max(3, int(fraction * len(index)))]]
+    return float(np.mean(scene["part"][top] == part))
+
+
+def test_neighbour_averaging_denoises_part_features_and_the_peak_finds_the_trigger():
+    from stages.geometry.locate import LocateParams, neighbourhood_mean
+
+    noisy = _scene(seed=1)
+    rng = np.random.default_rng(1)      # part features: per-Gaussian noise far above the signal
+    noisy["part_feat"] = _unit(noisy["part_feat"] + 4.0 * rng.normal(
+        size=noisy["part_feat"].shape) / np.sqrt(D)).astype(np.float32)
+    emb = noisy["emb"]
+    args = (noisy["means"], noisy["obj_feat"], noisy["part_feat"], emb["drill"],
+            emb["drill_button"], noisy["negatives"])
+    raw = locate_part(*args, params=LocateParams(part_neighbours=1, part_threshold=0.4))
+    averaged = locate_part(*args, params=LocateParams(part_neighbours=16, part_threshold=0.4,
+                                                      part_peak_fraction=0.05))
+    assert _top_purity(averaged, noisy, "drill_button") > _top_purity(raw, noisy, "drill_button")
+    assert noisy["part"][averaged.p1_index] == "drill_button"
+    assert averaged.p1_index in set(averaged.part_index)
+    # the average of a point's k nearest values; k = 1 returns the values unchanged
+    pts = np.array([[0.0, 0, 0], [0.001, 0, 0], [1.0, 0, 0]])
+    vals = np.array([[1.0], [3.0], [10.0]])
+    np.testing.assert_allclose(neighbourhood_mean(pts, vals, 2), [[2.0], [2.0], [6.5]])
+    assert neighbourhood_mean(pts, vals, 1) is vals
+
