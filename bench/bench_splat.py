@@ -3,10 +3,10 @@
     .venv/bin/python bench/bench_splat.py [--threads 2] [--write docs/benchmarks/splat.md]
 
 One step = render RGB + 16-d latent (19 channels, plus depth) of one view, an L1 loss (the
-project's fused L1, ``stages.splatting.losses.l1_loss``, which the splat stage trains its colour
-with) plus 0.1 x mean depth, the backward pass and an Adam update: what the splat stage does per
-iteration. Each (backend,
-Gaussians, resolution) case runs in its own process so its peak memory (ru_maxrss) is its own.
+project's fused L1, ``stages.splatting.losses.l1_loss``, which the splat stage trains its
+colour with) plus 0.1 x mean depth, the backward pass and an Adam update: what the splat stage
+does per iteration. Each (backend, Gaussians, resolution) case runs in its own process so its
+peak memory (ru_maxrss) is its own.
 The scene: N Gaussians uniformly in a 2 x 1.5 x 1 m box 3 m in front of the camera (focal =
 width px), log-normal scales ~2 cm x sqrt(10k / N) (so coverage stays comparable across N),
 opacities 0.1-0.9. GFLOP/s counts ~220 flops per evaluated pixel-Gaussian pair per step at
