@@ -250,6 +250,8 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--steps", type=int, default=10, help="timed steps of the fast backend")
     ap.add_argument("--reference-steps", type=int, default=1)
+    ap.add_argument("--repeats", type=int, default=3, help="fast backend: processes per case; "
+                    "the row is the one of median CPU time (this shared host has runs 1.5x slow)")
     ap.add_argument("--reference", default="reference-l2", choices=["reference", "reference-l2"],
                     help="dense baseline: default chunks (2^24 pairs) or cache-sized chunks (2^19)")
     ap.add_argument("--case", nargs=4, metavar=("BACKEND", "N", "W", "H"))
@@ -277,7 +279,9 @@ def main() -> None:
             "|---|---|---|---|---|---|---|---|---|"]
     print(rows[0] + "\n" + rows[1], flush=True)
     for n, w, h in CASES:
-        fast = _spawn("numba", n, w, h, args.threads, args.steps)
+        runs = sorted((_spawn("numba", n, w, h, args.threads, args.steps)
+                       for _ in range(max(1, args.repeats))), key=lambda r: r["cpu_seconds"])
+        fast = runs[len(runs) // 2]
         ref = _spawn(args.reference, n, w, h, args.threads, args.reference_steps)
         band = f" [{ref['band_rows']} rows]" if ref["band_rows"] < h else ""
         flops = FLOPS_PER_PAIR * fast["pixel_pairs"] / 1e9
@@ -297,7 +301,9 @@ def main() -> None:
                 "CPU s = process CPU time of the step (all threads): the robust number on a shared, "
                 "loaded machine; 'of 1 core, CPU' = flops per CPU-second vs one core's ceiling. "
                 "[k rows]: the reference was timed on a centred band of k rows and scaled to the "
-                "full image (its cost is linear in pixels), to bound its memory.")
+                "full image (its cost is linear in pixels), to bound its memory. Fast backend: "
+                f"the median-CPU of {max(1, args.repeats)} processes per case (each the median "
+                f"of {args.steps} steps).")
     if args.write:
         text = args.write.read_text() if args.write.exists() else ""
         start, end = "<!-- bench_splat:begin -->", "<!-- bench_splat:end -->"
