@@ -181,7 +181,7 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
         peak = (means[object_index[top]] * weights[:, None]).sum(0) / weights.sum()
         p1, k = snap_to_nearest(peak, means[object_index[top]])
         p1_index = int(object_index[top[k]])
-        holding = [c for c in part_clusters if p1_index in object_index[inside[c.index]]]
+        holding = [c for c in part_clusters if p1_index in set(object_index[inside[c.index]])]
         chosen = holding[0] if holding else chosen
         part_index = np.sort(object_index[inside[chosen.index]])
     else:
