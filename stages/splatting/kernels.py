@@ -300,6 +300,9 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
                 g_f[j] = zero
             row = start + slot
             n_oct = n_ch // 8 * 8
+            # Unrolled by hand on purpose: the block's scalars f_i / d_f_i stay in registers
+            # while LLVM vectorises the pixel loop (quads then octets: -17..30 % and -8 % more
+            # backward time, session 5). Octets, then quads, then single channels.
             for ch in range(0, n_oct, 8):  # channel octets: g_f and w loaded once per octet
                 f0 = feats[g, ch]
                 f1 = feats[g, ch + 1]
@@ -327,7 +330,8 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
                     gi6 = g_img[ch + 6, j]
                     gi7 = g_img[ch + 7, j]
                     wj = w[j]
-                    g_f[j] += ((gi0 * f0 + gi1 * f1) + (gi2 * f2 + gi3 * f3)) + ((gi4 * f4 + gi5 * f5) + (gi6 * f6 + gi7 * f7))
+                    g_f[j] += (((gi0 * f0 + gi1 * f1) + (gi2 * f2 + gi3 * f3))
+                               + ((gi4 * f4 + gi5 * f5) + (gi6 * f6 + gi7 * f7)))
                     d_f0 += gi0 * wj
                     d_f1 += gi1 * wj
                     d_f2 += gi2 * wj
