@@ -182,8 +182,7 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     timing = params.timing
     # A cap or valve is turned in place, and a surface tool (mouse, switch) is clicked where it
     # lies: no lift, the hand keeps its grip (or its press) through lift and hold.
-    click_in_place = kappa == "click" and grasp.get("tau") == "surface"
-    in_place = kappa == "open" or click_in_place
+    in_place = kappa == "open" or (kappa == "click" and grasp.get("tau") == "surface")
     if in_place:
         timing = replace(timing, lift_m=0.0)
     rollout = run_phases(scene, exec_plan, target, timing, functional_part, snap)
@@ -200,7 +199,7 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     if functional_part is not None:
         frange = tuple(float(v) for v in scene.model.jnt_range[obj["joints"][functional_part]])
     verdict = judge(rollout, kappa, frange, gravity, params.verdict, open_direction=direction,
-                    in_place=click_in_place)
+                    in_place=in_place and kappa != "open")
     verdict["functional_part"] = functional_part
     if reach is not None:
         verdict["checks"]["reachable"] = reach["reachable"]
