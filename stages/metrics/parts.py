@@ -243,15 +243,14 @@ def _ours(encoder, view: _View, alpha: float, gamma: float, stride: int):
     from stages.perception.select import select_levels
 
     oi, pi = select_levels(view.cands, alpha)
-    return assemble_hse(encoder, view.cands, oi, pi, view.whole[oi], _crops(view, gamma)[pi],
+    return assemble_hse(encoder, view.cands, oi, pi, view.whole, _crops(view, gamma)[pi],
                         view.rgb.shape[:2], stride, view.dense), pi
 
 
 def _baseline(encoder, view: _View, stride: int):
     from stages.perception.features import assemble_baseline
 
-    obj = [i for i, c in enumerate(view.cands) if c.parent == i]
-    return assemble_baseline(encoder, view.cands, view.whole[obj], view.base_parts,
+    return assemble_baseline(encoder, view.cands, view.whole, view.base_parts,
                              view.base_fill, view.grid_hw, view.rgb.shape[:2], stride, view.dense)
 
 
@@ -276,6 +275,7 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
 
     from stages.language.text_encoder import encode_texts
     from stages.perception.encoder import BuiltinEncoder, load_head
+    from stages.perception.features import parent_descriptors
 
     torch.set_num_threads(n_threads)
     repo = __import__("pathlib").Path(__file__).resolve().parents[2]
@@ -318,7 +318,8 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
                     rows["baseline"].append(all_metrics(relevance(base.part_features, q, negatives), gt_cells))
                     # localisation among part-level regions: right region vs the best other
                     if pi:
-                        cos = enc.embed(_crops(view, gamma)[pi]) @ q
+                        cos = enc.embed(_crops(view, gamma)[pi],
+                                        parent_descriptors(view.cands, pi, view.whole)) @ q
                         right = [j for j, i in enumerate(pi) if ious[i] >= 0.5]
                         wrong = [j for j, i in enumerate(pi) if ious[i] < 0.5]
                         if right:

@@ -7,6 +7,12 @@ A region descriptor [2672] is the concatenation of
   - the stride-16 dense map (112 channels) averaged with the mask as weights.
 The same descriptor is computed on a context-padded crop (parts, and the baseline's plain
 box crops with an all-ones mask) or on the whole image's maps (object level).
+
+A head trained with ``parent_context`` reads [region descriptor, its object's descriptor]
+[5344]: the object's descriptor is the whole-image one of the object-level mask the region
+was cut from (an object is its own parent). A part alone says little about which tool it
+belongs to (a black grip, a small button); its object says it, and the part's descriptor then
+only has to pick the part within that object (docs/results/parts.md, session 6).
 """
 from __future__ import annotations
 
@@ -28,6 +34,7 @@ class Head(nn.Module):
     def __init__(self, hidden: int = 512, in_dim: int = DESCRIPTOR_DIM, out_dim: int = EMBED_DIM,
                  dropout: float = 0.1):
         super().__init__()
+        self.in_dim = in_dim
         self.net = nn.Sequential(nn.LayerNorm(in_dim), nn.Linear(in_dim, hidden), nn.GELU(),
                                  nn.Dropout(dropout), nn.Linear(hidden, out_dim))
 
@@ -84,11 +91,22 @@ class BuiltinEncoder:
         self.head = head.eval()
         self.crop_size = crop_size
 
+    @property
+    def parent_context(self) -> bool:
+        """Whether the head reads the region's object descriptor too (see the module doc)."""
+        return self.head.in_dim == 2 * DESCRIPTOR_DIM
+
     @torch.no_grad()
-    def embed(self, desc: torch.Tensor) -> np.ndarray:
-        """Descriptors [B,2672] -> unit embeddings float32 [B,384]."""
+    def embed(self, desc: torch.Tensor, parent_desc: torch.Tensor | None = None) -> np.ndarray:
+        """Descriptors [B,2672] -> unit embeddings float32 [B,384].
+
+        parent_desc [B,2672]: whole-image descriptors of each region's object, read only by a
+        parent-context head; None = every region is its own object (object-level regions).
+        """
         if len(desc) == 0:
             return np.zeros((0, EMBED_DIM), np.float32)
+        if self.parent_context:
+            desc = with_parent(desc, desc if parent_desc is None else parent_desc)
         return self.head(desc).numpy().astype(np.float32)
 
     def encode_text(self, texts: list[str]) -> np.ndarray:
@@ -96,10 +114,24 @@ class BuiltinEncoder:
         return encode_texts(texts)
 
 
+def with_parent(desc, parent_desc):
+    """[region descriptor, its object's descriptor] rows [B, 5344] (torch or numpy)."""
+    if len(desc) != len(parent_desc):
+        raise ValueError(f"encoder: {len(desc)} region descriptors but {len(parent_desc)} parents")
+    if isinstance(desc, np.ndarray):
+        return np.concatenate([desc, parent_desc], axis=1)
+    return torch.cat([desc, parent_desc], dim=1)
+
+
+def head_input_dim(recipe: dict) -> int:
+    """The head's input width for a training recipe (parent_context doubles it)."""
+    return DESCRIPTOR_DIM * (2 if recipe.get("parent_context") else 1)
+
+
 def load_head(path) -> tuple[Head, dict]:
     """Load the committed head weights (a torch state dict saved with its recipe)."""
     blob = torch.load(path, map_location="cpu", weights_only=False)
-    head = Head(hidden=int(blob["recipe"]["hidden"]))
+    head = Head(hidden=int(blob["recipe"]["hidden"]), in_dim=head_input_dim(blob["recipe"]))
     head.load_state_dict(blob["state_dict"])
     head.eval()
     return head, blob

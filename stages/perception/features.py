@@ -127,23 +127,33 @@ def cell_descriptors(maps: ImageMaps, shape: tuple[int, int]) -> torch.Tensor:
     return descriptors(maps.dense.expand(n, -1, -1, -1), maps.head.expand(n, -1, -1, -1), masks)
 
 
+def parent_descriptors(cands: list[Candidate], idx: list[int], whole_desc: torch.Tensor
+                       ) -> torch.Tensor:
+    """Rows of whole_desc (every candidate's whole-image descriptor) for the objects the
+    candidates idx were cut from."""
+    return whole_desc[[cands[i].parent for i in idx]]
+
+
 def assemble_hse(encoder: BuiltinEncoder, cands: list[Candidate], obj_idx: list[int],
-                 part_idx: list[int], obj_desc: torch.Tensor, part_desc: torch.Tensor,
+                 part_idx: list[int], whole_desc: torch.Tensor, part_desc: torch.Tensor,
                  shape: tuple[int, int], stride: int, dense: np.ndarray) -> ViewFeatures:
-    """HSE maps from descriptors of the object-level and part-level candidates (in order)."""
+    """HSE maps from the whole-image descriptors of every candidate [n,2672] (objects, and
+    the parts' object context) and the padded-crop descriptors of the part-level ones."""
     obj_labels = label_image(cands, obj_idx, shape, whole_on_top=True)
     part_labels = label_image(cands, part_idx, shape)
+    part_emb = encoder.embed(part_desc, parent_descriptors(cands, part_idx, whole_desc))
     return ViewFeatures(
-        object_features=paint(cell_labels(obj_labels, stride), encoder.embed(obj_desc)),
-        part_features=paint(cell_labels(part_labels, stride), encoder.embed(part_desc)),
+        object_features=paint(cell_labels(obj_labels, stride), encoder.embed(whole_desc[obj_idx])),
+        part_features=paint(cell_labels(part_labels, stride), part_emb),
         dense_features=dense, object_masks=obj_labels, part_masks=part_labels,
         n_objects=len(obj_idx), n_parts=len(part_idx))
 
 
-def assemble_baseline(encoder: BuiltinEncoder, cands: list[Candidate], obj_desc: torch.Tensor,
+def assemble_baseline(encoder: BuiltinEncoder, cands: list[Candidate], whole_desc: torch.Tensor,
                       part_desc: torch.Tensor, fill_desc: torch.Tensor, grid_hw: tuple[int, int],
                       shape: tuple[int, int], stride: int, dense: np.ndarray) -> ViewFeatures:
-    """Baseline maps: objects = whole-object candidates, parts = all sub-segments (boxes)."""
+    """Baseline maps: objects = whole-object candidates, parts = all sub-segments (boxes).
+    whole_desc: every candidate's whole-image descriptor (as for assemble_hse)."""
     H, W = shape
     hw = (H // stride, W // stride)
     obj_idx = [i for i, c in enumerate(cands) if c.parent == i]
@@ -156,8 +166,11 @@ def assemble_baseline(encoder: BuiltinEncoder, cands: list[Candidate], obj_desc:
         x0, y0, x1, y1 = cands[part_idx[k]].box  # larger boxes first, smaller pasted on top
         box_labels[y0:y1, x0:x1] = k + 1
     return ViewFeatures(
-        object_features=paint(cell_labels(obj_labels, stride), encoder.embed(obj_desc), fill),
-        part_features=paint(cell_labels(box_labels, stride), encoder.embed(part_desc), fill),
+        object_features=paint(cell_labels(obj_labels, stride), encoder.embed(whole_desc[obj_idx]),
+                              fill),
+        part_features=paint(cell_labels(box_labels, stride),
+                            encoder.embed(part_desc, parent_descriptors(cands, part_idx, whole_desc)),
+                            fill),
         dense_features=dense, object_masks=obj_labels, part_masks=box_labels,
         n_objects=len(obj_idx), n_parts=len(part_idx))
 
@@ -172,9 +185,9 @@ def hse_view(encoder: BuiltinEncoder, rgb: np.ndarray, cands: list[Candidate], a
     H, W = rgb.shape[:2]
     maps = ImageMaps.of(rgb)
     obj_idx, part_idx = levels if levels is not None else select_levels(cands, alpha)
-    obj_desc = whole_image_descriptors(maps, [cands[i] for i in obj_idx])
     part_desc = crop_descriptors(rgb, [cands[i] for i in part_idx], gamma, True, encoder.crop_size)
-    return assemble_hse(encoder, cands, obj_idx, part_idx, obj_desc, part_desc, (H, W), stride,
+    return assemble_hse(encoder, cands, obj_idx, part_idx, whole_image_descriptors(maps, cands),
+                        part_desc, (H, W), stride,
                         maps.dense_map((H // stride, W // stride)))
 
 
@@ -183,10 +196,9 @@ def baseline_view(encoder: BuiltinEncoder, rgb: np.ndarray, cands: list[Candidat
     """The GraspSplats-recipe feature maps of one view (see the module docstring)."""
     H, W = rgb.shape[:2]
     maps = ImageMaps.of(rgb)
-    obj = [c for i, c in enumerate(cands) if c.parent == i]
     parts = [c for i, c in enumerate(cands) if c.parent != i]
     return assemble_baseline(
-        encoder, cands, whole_image_descriptors(maps, obj),
+        encoder, cands, whole_image_descriptors(maps, cands),
         crop_descriptors(rgb, parts, 0.0, False, encoder.crop_size),
         cell_descriptors(maps, (H, W)), tuple(maps.head.shape[-2:]), (H, W), stride,
         maps.dense_map((H // stride, W // stride)))

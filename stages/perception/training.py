@@ -35,7 +35,8 @@ DEFAULT_RECIPE = {
     "box_jitter": 0.1,
     "brightness": 0.2,
     "hidden": 512,
-    "dropout": 0.3,
+    "dropout": 0.5,
+    "parent_context": True,
     "epochs": 25,
     "batch": 256,
     "lr": 1e-3,
@@ -152,6 +153,46 @@ def scene_descriptors(seed: int, recipe: dict, split: str, augment: bool) -> dic
     return res
 
 
+def parent_rows(variant: np.ndarray, level: np.ndarray) -> np.ndarray:
+    """Row of each region's object context in a descriptor set: its object's whole-image row.
+
+    scene_descriptors writes, view after view, 2n crop rows (padded, box per region) and then
+    n whole-image rows, regions in gt_regions order (each object followed by its parts); an
+    object is its own parent, and a region's three rows share that object's whole-image row.
+    """
+    parent = np.full(len(variant), -1, np.int64)
+    i, n = 0, len(variant)
+    while i < n:
+        j = i
+        while j < n and variant[j] != VARIANT_WHOLE:
+            j += 1
+        k = j
+        while k < n and variant[k] == VARIANT_WHOLE:
+            k += 1
+        if j - i != 2 * (k - j):
+            raise ValueError(f"training: {j - i} crop rows but {k - j} whole-image rows in a view")
+        current = -1
+        for q, w in enumerate(range(j, k)):
+            if level[w] == "object":
+                current = w
+            if current < 0:
+                raise ValueError("training: a part row comes before any object row in its view")
+            parent[[w, i + 2 * q, i + 2 * q + 1]] = current
+        i = k
+    return parent
+
+
+def head_inputs(data: dict[str, np.ndarray], recipe: dict) -> np.ndarray:
+    """float32 head inputs of a descriptor set: the descriptors, with their object's
+    whole-image descriptor appended when the recipe has parent_context."""
+    from stages.perception.encoder import with_parent
+
+    desc = data["desc"].astype(np.float32)
+    if not recipe.get("parent_context"):
+        return desc
+    return with_parent(desc, desc[parent_rows(data["variant"], data["level"])])
+
+
 def _job(args):
     seed, recipe, split, augment = args
     return scene_descriptors(seed, recipe, split, augment)
@@ -189,8 +230,16 @@ def phrase_table(names: list[str]) -> tuple[np.ndarray, np.ndarray]:
     return encode_texts(texts), np.array(owner)
 
 
+def level_names(names: list[str], level: str) -> list[str]:
+    """The object names (level "object") or the part names (level "part") among names."""
+    from stages.scene.objects import list_objects
+
+    objects = set(list_objects())
+    return [n for n in names if (n in objects) == (level == "object")]
+
+
 def retrieval_top1(emb: np.ndarray, labels: np.ndarray, names: list[str]) -> float:
-    """Top-1 of each region among the canonical texts of all classes."""
+    """Top-1 of each region among the canonical texts of the classes `names`."""
     from stages.language.text_encoder import encode_texts
     from stages.perception.vocab import canonical_text
 
@@ -203,7 +252,7 @@ def train_head(recipe: dict | None = None, workers: int = 2) -> dict:
     """Train the head; returns {"state_dict", "key", "recipe", "classes", "metrics"}."""
     import torch
 
-    from stages.perception.encoder import Head
+    from stages.perception.encoder import Head, head_input_dim
 
     recipe = dict(DEFAULT_RECIPE if recipe is None else recipe)
     t0 = time.perf_counter()
@@ -215,11 +264,12 @@ def train_head(recipe: dict | None = None, workers: int = 2) -> dict:
     P, owner = phrase_table(names)
     P_t = torch.from_numpy(P)
     pos = torch.from_numpy(owner[None, :] == np.arange(len(names))[:, None])  # [C,T]
-    X = torch.from_numpy(train["desc"].astype(np.float32))
+    X = torch.from_numpy(head_inputs(train, recipe))
     y = torch.tensor([index[n] for n in train["label"]])
     torch.manual_seed(recipe["seed"])
     torch.set_num_threads(1)
-    head = Head(hidden=recipe["hidden"], dropout=recipe.get("dropout", 0.1))
+    head = Head(hidden=recipe["hidden"], dropout=recipe.get("dropout", 0.1),
+                in_dim=head_input_dim(recipe))
     opt = torch.optim.AdamW(head.parameters(), lr=recipe["lr"], weight_decay=recipe["weight_decay"])
     steps = recipe["epochs"] * int(np.ceil(len(X) / recipe["batch"]))
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=recipe["lr"], total_steps=steps)
@@ -246,7 +296,7 @@ def train_head(recipe: dict | None = None, workers: int = 2) -> dict:
                   file=sys.stderr, flush=True)
     head.eval()
     with torch.no_grad():
-        emb = head(torch.from_numpy(val["desc"].astype(np.float32))).numpy()
+        emb = head(torch.from_numpy(head_inputs(val, recipe))).numpy()
     metrics = {"train_regions": int(len(X)), "val_regions": int(len(emb)),
                "final_loss": loss.item(), "data_seconds": round(t_data, 1),
                "total_seconds": round(time.perf_counter() - t0, 1)}
@@ -254,6 +304,9 @@ def train_head(recipe: dict | None = None, workers: int = 2) -> dict:
         for level in ("object", "part"):
             sel = (val["variant"] == v) & (val["level"] == level)
             metrics[f"val_top1_{level}_{vname}"] = round(retrieval_top1(emb[sel], val["label"][sel], names), 4)
+            # among the names of its own level only, as the hierarchical query uses them
+            metrics[f"val_top1_{level}_{vname}_in_level"] = round(retrieval_top1(
+                emb[sel], val["label"][sel], level_names(names, level)), 4)
     return {"state_dict": head.state_dict(), "key": recipe_key(recipe), "recipe": recipe,
             "classes": names, "metrics": metrics}
 
