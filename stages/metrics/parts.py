@@ -275,7 +275,7 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
 
     from stages.language.text_encoder import encode_texts
     from stages.perception.encoder import BuiltinEncoder, load_head
-    from stages.perception.features import parent_descriptors
+    from stages.perception.features import object_context
 
     torch.set_num_threads(n_threads)
     repo = __import__("pathlib").Path(__file__).resolve().parents[2]
@@ -319,7 +319,7 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
                     # localisation among part-level regions: right region vs the best other
                     if pi:
                         cos = enc.embed(_crops(view, gamma)[pi],
-                                        parent_descriptors(view.cands, pi, view.whole)) @ q
+                                        *object_context(view.cands, pi, view.whole)) @ q
                         right = [j for j, i in enumerate(pi) if ious[i] >= 0.5]
                         wrong = [j for j, i in enumerate(pi) if ious[i] < 0.5]
                         if right:
@@ -448,20 +448,29 @@ def report_markdown(result: dict, command: str) -> str:
 
     lines += ["## Encoder: text-to-region retrieval on validation scenes (ground-truth masks)", "",
               "Top-1 of each region's embedding among the canonical names of all "
-              "object and part classes of the library (random training-split scenes with seeds "
+              "object and part classes of the library, and (in level) among the names of its "
+              "own level only: object names for objects, part names for parts, as the "
+              "hierarchical query uses them (random training-split scenes with seeds "
               "never trained on; data/perception/head.json).", "",
-              "| head | key | object, padded crop | part, padded crop | part, plain box | "
-              "part, whole image | train regions | seconds |", "|---|---|---|---|---|---|---|---|"]
+              "| head | key | object, padded crop | object, in level | part, padded crop | "
+              "part, in level | part, plain box | part, whole image | train regions | seconds |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    columns = ("val_top1_object_padded", "val_top1_object_padded_in_level", "val_top1_part_padded",
+               "val_top1_part_padded_in_level", "val_top1_part_box", "val_top1_part_whole")
+    rows = []
     for hp in result["settings"]["heads"]:
         meta = Path(hp).with_suffix(".json")
         if meta.exists():
             m = json.loads(meta.read_text())
             mm = m["metrics"]
+            rows.append([mm.get(c, float("nan")) for c in columns])
+            cells = " | ".join(f"{v:.3f}" for v in rows[-1])
             lines.append(f"| {Path(hp).parent.name}/{Path(hp).name} (seed {m['recipe']['seed']}) | "
-                         f"{m['key']} | {mm['val_top1_object_padded']:.3f} | "
-                         f"{mm['val_top1_part_padded']:.3f} | {mm['val_top1_part_box']:.3f} | "
-                         f"{mm['val_top1_part_whole']:.3f} | {mm['train_regions']} | "
+                         f"{m['key']} | {cells} | {mm['train_regions']} | "
                          f"{mm['total_seconds']:.0f} |")
+    if len(rows) > 1:
+        cells = " | ".join(f"**{v:.3f}**" for v in np.mean(rows, axis=0))
+        lines.append(f"| **mean** | | {cells} | | |")
     lines.append("")
     for split, data in result["sets"].items():
         lines += [f"## {split}", "",

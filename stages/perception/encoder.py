@@ -8,11 +8,8 @@ A region descriptor [2672] is the concatenation of
 The same descriptor is computed on a context-padded crop (parts, and the baseline's plain
 box crops with an all-ones mask) or on the whole image's maps (object level).
 
-A head trained with ``parent_context`` reads [region descriptor, its object's descriptor]
-[5344]: the object's descriptor is the whole-image one of the object-level mask the region
-was cut from (an object is its own parent). A part alone says little about which tool it
-belongs to (a black grip, a small button); its object says it, and the part's descriptor then
-only has to pick the part within that object (docs/results/parts.md, session 6).
+A head trained with ``parent_context`` / ``geometry`` also reads its object's descriptor
+and its layout inside that object (stages/perception/context.py).
 """
 from __future__ import annotations
 
@@ -23,18 +20,23 @@ from torch.nn import functional as F
 
 from stages.language.text_encoder import encode_texts
 from stages.perception.backbone import DENSE_CHANNELS, POOLED_CHANNELS, load_backbone
+from stages.perception.context import GEOMETRY_DIM, SELF_GEOMETRY, head_rows
 
 DESCRIPTOR_DIM = 2 * POOLED_CHANNELS + DENSE_CHANNELS
 EMBED_DIM = 384
 
 
 class Head(nn.Module):
-    """LayerNorm -> Linear(hidden) -> GELU -> Linear(384), output L2-normalised."""
+    """LayerNorm -> Linear(hidden) -> GELU -> Linear(384), output L2-normalised.
 
-    def __init__(self, hidden: int = 512, in_dim: int = DESCRIPTOR_DIM, out_dim: int = EMBED_DIM,
-                 dropout: float = 0.1):
+    Input: the region descriptor, then (parent_context) its object's descriptor, then
+    (geometry) its layout in the object (stages/perception/context.py)."""
+
+    def __init__(self, hidden: int = 512, out_dim: int = EMBED_DIM, dropout: float = 0.1,
+                 parent_context: bool = False, geometry: bool = False):
         super().__init__()
-        self.in_dim = in_dim
+        self.parent_context, self.geometry = bool(parent_context), bool(geometry)
+        in_dim = head_input_dim({"parent_context": parent_context, "geometry": geometry})
         self.net = nn.Sequential(nn.LayerNorm(in_dim), nn.Linear(in_dim, hidden), nn.GELU(),
                                  nn.Dropout(dropout), nn.Linear(hidden, out_dim))
 
@@ -91,47 +93,42 @@ class BuiltinEncoder:
         self.head = head.eval()
         self.crop_size = crop_size
 
-    @property
-    def parent_context(self) -> bool:
-        """Whether the head reads the region's object descriptor too (see the module doc)."""
-        return self.head.in_dim == 2 * DESCRIPTOR_DIM
-
     @torch.no_grad()
-    def embed(self, desc: torch.Tensor, parent_desc: torch.Tensor | None = None) -> np.ndarray:
+    def embed(self, desc: torch.Tensor, parent_desc: torch.Tensor | None = None,
+              geometry: np.ndarray | None = None) -> np.ndarray:
         """Descriptors [B,2672] -> unit embeddings float32 [B,384].
 
-        parent_desc [B,2672]: whole-image descriptors of each region's object, read only by a
-        parent-context head; None = every region is its own object (object-level regions).
+        parent_desc [B,2672] (whole-image descriptors of each region's object) and geometry
+        [B,7] (context.region_geometry) are read only by a head trained with them; None =
+        each region is a filled rectangle that is its own object.
         """
         if len(desc) == 0:
             return np.zeros((0, EMBED_DIM), np.float32)
-        if self.parent_context:
-            desc = with_parent(desc, desc if parent_desc is None else parent_desc)
-        return self.head(desc).numpy().astype(np.float32)
+        if parent_desc is None:
+            parent_desc = desc
+        if geometry is None:
+            geometry = np.repeat(SELF_GEOMETRY[None], len(desc), 0)
+        rows = head_rows(desc, parent_desc, torch.as_tensor(geometry), self.head.parent_context,
+                         self.head.geometry)
+        return self.head(rows).numpy().astype(np.float32)
 
     def encode_text(self, texts: list[str]) -> np.ndarray:
         """Texts -> float32 [n,384] unit rows in the same space."""
         return encode_texts(texts)
 
 
-def with_parent(desc, parent_desc):
-    """[region descriptor, its object's descriptor] rows [B, 5344] (torch or numpy)."""
-    if len(desc) != len(parent_desc):
-        raise ValueError(f"encoder: {len(desc)} region descriptors but {len(parent_desc)} parents")
-    if isinstance(desc, np.ndarray):
-        return np.concatenate([desc, parent_desc], axis=1)
-    return torch.cat([desc, parent_desc], dim=1)
-
-
 def head_input_dim(recipe: dict) -> int:
-    """The head's input width for a training recipe (parent_context doubles it)."""
-    return DESCRIPTOR_DIM * (2 if recipe.get("parent_context") else 1)
+    """The head's input width for a training recipe's parent_context / geometry flags."""
+    return (DESCRIPTOR_DIM * (2 if recipe.get("parent_context") else 1)
+            + (GEOMETRY_DIM if recipe.get("geometry") else 0))
 
 
 def load_head(path) -> tuple[Head, dict]:
     """Load the committed head weights (a torch state dict saved with its recipe)."""
     blob = torch.load(path, map_location="cpu", weights_only=False)
-    head = Head(hidden=int(blob["recipe"]["hidden"]), in_dim=head_input_dim(blob["recipe"]))
+    recipe = blob["recipe"]
+    head = Head(hidden=int(recipe["hidden"]), parent_context=bool(recipe.get("parent_context")),
+                geometry=bool(recipe.get("geometry")))
     head.load_state_dict(blob["state_dict"])
     head.eval()
     return head, blob

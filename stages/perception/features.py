@@ -19,6 +19,7 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
+from stages.perception.context import GEOMETRY_DIM, region_geometry
 from stages.perception.crops import crop_resize, pad_box
 from stages.perception.encoder import BuiltinEncoder, backbone_maps, descriptors
 from stages.perception.select import Candidate, label_image, select_levels
@@ -127,11 +128,14 @@ def cell_descriptors(maps: ImageMaps, shape: tuple[int, int]) -> torch.Tensor:
     return descriptors(maps.dense.expand(n, -1, -1, -1), maps.head.expand(n, -1, -1, -1), masks)
 
 
-def parent_descriptors(cands: list[Candidate], idx: list[int], whole_desc: torch.Tensor
-                       ) -> torch.Tensor:
-    """Rows of whole_desc (every candidate's whole-image descriptor) for the objects the
-    candidates idx were cut from."""
-    return whole_desc[[cands[i].parent for i in idx]]
+def object_context(cands: list[Candidate], idx: list[int], whole_desc: torch.Tensor
+                   ) -> tuple[torch.Tensor, np.ndarray]:
+    """What the head reads about the objects the candidates idx were cut from: their
+    whole-image descriptors (rows of whole_desc, every candidate's) [n,2672] and each
+    candidate's layout inside its object [n,7] (stages/perception/context.py)."""
+    geometry = np.array([region_geometry(cands[i].mask, cands[cands[i].parent].mask) for i in idx],
+                        np.float32).reshape(len(idx), GEOMETRY_DIM)
+    return whole_desc[[cands[i].parent for i in idx]], geometry
 
 
 def assemble_hse(encoder: BuiltinEncoder, cands: list[Candidate], obj_idx: list[int],
@@ -141,9 +145,10 @@ def assemble_hse(encoder: BuiltinEncoder, cands: list[Candidate], obj_idx: list[
     the parts' object context) and the padded-crop descriptors of the part-level ones."""
     obj_labels = label_image(cands, obj_idx, shape, whole_on_top=True)
     part_labels = label_image(cands, part_idx, shape)
-    part_emb = encoder.embed(part_desc, parent_descriptors(cands, part_idx, whole_desc))
+    part_emb = encoder.embed(part_desc, *object_context(cands, part_idx, whole_desc))
+    obj_emb = encoder.embed(whole_desc[obj_idx], *object_context(cands, obj_idx, whole_desc))
     return ViewFeatures(
-        object_features=paint(cell_labels(obj_labels, stride), encoder.embed(whole_desc[obj_idx])),
+        object_features=paint(cell_labels(obj_labels, stride), obj_emb),
         part_features=paint(cell_labels(part_labels, stride), part_emb),
         dense_features=dense, object_masks=obj_labels, part_masks=part_labels,
         n_objects=len(obj_idx), n_parts=len(part_idx))
@@ -166,10 +171,11 @@ def assemble_baseline(encoder: BuiltinEncoder, cands: list[Candidate], whole_des
         x0, y0, x1, y1 = cands[part_idx[k]].box  # larger boxes first, smaller pasted on top
         box_labels[y0:y1, x0:x1] = k + 1
     return ViewFeatures(
-        object_features=paint(cell_labels(obj_labels, stride), encoder.embed(whole_desc[obj_idx]),
-                              fill),
+        object_features=paint(cell_labels(obj_labels, stride),
+                              encoder.embed(whole_desc[obj_idx],
+                                            *object_context(cands, obj_idx, whole_desc)), fill),
         part_features=paint(cell_labels(box_labels, stride),
-                            encoder.embed(part_desc, parent_descriptors(cands, part_idx, whole_desc)),
+                            encoder.embed(part_desc, *object_context(cands, part_idx, whole_desc)),
                             fill),
         dense_features=dense, object_masks=obj_labels, part_masks=box_labels,
         n_objects=len(obj_idx), n_parts=len(part_idx))

@@ -18,11 +18,14 @@ from pathlib import Path
 
 import numpy as np
 
+from stages.perception.context import GEOMETRY_DIM, head_rows
 from stages.perception.dataset import (CACHE, REPO, VARIANT_BOX, VARIANT_PADDED, VARIANT_WHOLE,
                                        gt_regions, render_random_scene, stable_key)
 
 DESCRIPTOR_VERSION = 1
 """Bump when backbone, crop or descriptor code changes what a cached descriptor holds."""
+TRAINING_SET_VERSION = 2
+"""Bump when scene_descriptors' outputs change (2: each row's region geometry)."""
 
 DEFAULT_RECIPE = {
     "split": "train",
@@ -37,6 +40,7 @@ DEFAULT_RECIPE = {
     "hidden": 512,
     "dropout": 0.5,
     "parent_context": True,
+    "geometry": True,
     "epochs": 25,
     "batch": 256,
     "lr": 1e-3,
@@ -48,7 +52,8 @@ DEFAULT_RECIPE = {
 
 def recipe_key(recipe: dict) -> str:
     """The training target's key: hash of the recipe and the descriptor code version."""
-    return stable_key({"recipe": recipe, "descriptor_version": DESCRIPTOR_VERSION})
+    return stable_key({"recipe": recipe, "descriptor_version": DESCRIPTOR_VERSION,
+                       "training_set_version": TRAINING_SET_VERSION})
 
 
 def class_names() -> list[str]:
@@ -87,17 +92,21 @@ def _jitter_box(box, rng: np.random.Generator, frac: float, W: int, H: int):
 def scene_descriptors(seed: int, recipe: dict, split: str, augment: bool) -> dict[str, np.ndarray]:
     """Descriptors of every ground-truth region of one random scene, in all three variants.
 
-    Returns desc float16 [N,2672], label (class name) [N], variant int8 [N], level [N].
+    Returns desc float16 [N,2672], label (class name) [N], variant int8 [N], level [N],
+    geometry float32 [N,7] (the region's layout in its object, context.region_geometry, from
+    the same jittered masks).
     Cached under .cache/perception/desc/<data key>/.
     """
     import torch
 
+    from stages.perception.context import region_geometry
     from stages.perception.crops import crop_resize, mask_box, pad_box
     from stages.perception.encoder import backbone_maps, descriptors
 
     data_key = stable_key({k: recipe[k] for k in ("views", "crop_size", "gamma_range",
                                                   "mask_jitter_px", "box_jitter", "brightness")}
-                          | {"v": DESCRIPTOR_VERSION, "augment": augment})
+                          | {"v": DESCRIPTOR_VERSION, "set": TRAINING_SET_VERSION,
+                             "augment": augment})
     path = CACHE / "desc" / data_key / f"{split}_{seed}.npz"
     if path.exists():
         d = np.load(path)
@@ -106,7 +115,7 @@ def scene_descriptors(seed: int, recipe: dict, split: str, augment: bool) -> dic
     rng = np.random.default_rng([seed, 7])
     scene = render_random_scene(seed, split, recipe["views"])
     H, W = scene.rgb.shape[1:3]
-    out_desc, out_label, out_variant, out_level = [], [], [], []
+    out_desc, out_label, out_variant, out_level, out_geometry = [], [], [], [], []
     for v in range(len(scene.rgb)):
         regions = gt_regions(scene, v)
         if not regions:
@@ -118,9 +127,11 @@ def scene_descriptors(seed: int, recipe: dict, split: str, augment: bool) -> dic
         img = torch.from_numpy(rgb).permute(2, 0, 1)[None].float() / 255.0
         dense_full, head_full = backbone_maps(img)
         crops, crop_masks, labels, variants, levels = [], [], [], [], []
-        whole_masks, whole_boxes = [], []
-        for name, mask, level in regions:
+        whole_masks, whole_boxes, geometry = [], [], []
+        for name, mask, level in regions:  # each object, then its parts
             m = _jitter_mask(mask, rng, recipe["mask_jitter_px"]) if augment else mask
+            parent_mask = m if level == "object" else parent_mask
+            geometry.append(region_geometry(m, parent_mask))
             box = mask_box(m)
             if augment:
                 box = _jitter_box(box, rng, recipe["box_jitter"], W, H)
@@ -142,10 +153,12 @@ def scene_descriptors(seed: int, recipe: dict, split: str, augment: bool) -> dic
         out_label += labels + [r[0] for r in regions]
         out_variant += variants + [VARIANT_WHOLE] * n
         out_level += levels + [r[2] for r in regions]
+        out_geometry += [g for g in geometry for _ in (VARIANT_PADDED, VARIANT_BOX)] + geometry
     res = {"desc": np.concatenate(out_desc).astype(np.float16) if out_desc else
            np.zeros((0, 2672), np.float16),
            "label": np.array(out_label), "variant": np.array(out_variant, np.int8),
-           "level": np.array(out_level)}
+           "level": np.array(out_level),
+           "geometry": np.array(out_geometry, np.float32).reshape(-1, GEOMETRY_DIM)}
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp.npz")
     np.savez(tmp, **res)
@@ -183,14 +196,13 @@ def parent_rows(variant: np.ndarray, level: np.ndarray) -> np.ndarray:
 
 
 def head_inputs(data: dict[str, np.ndarray], recipe: dict) -> np.ndarray:
-    """float32 head inputs of a descriptor set: the descriptors, with their object's
-    whole-image descriptor appended when the recipe has parent_context."""
-    from stages.perception.encoder import with_parent
-
+    """float32 head inputs of a descriptor set: the descriptors, then their object's
+    whole-image descriptor (recipe parent_context) and their geometry (recipe geometry)."""
     desc = data["desc"].astype(np.float32)
-    if not recipe.get("parent_context"):
-        return desc
-    return with_parent(desc, desc[parent_rows(data["variant"], data["level"])])
+    parent = desc[parent_rows(data["variant"], data["level"])] if recipe.get("parent_context") \
+        else desc
+    return head_rows(desc, parent, data["geometry"], bool(recipe.get("parent_context")),
+                     bool(recipe.get("geometry")))
 
 
 def _job(args):
@@ -252,7 +264,7 @@ def train_head(recipe: dict | None = None, workers: int = 2) -> dict:
     """Train the head; returns {"state_dict", "key", "recipe", "classes", "metrics"}."""
     import torch
 
-    from stages.perception.encoder import Head, head_input_dim
+    from stages.perception.encoder import Head
 
     recipe = dict(DEFAULT_RECIPE if recipe is None else recipe)
     t0 = time.perf_counter()
@@ -269,7 +281,8 @@ def train_head(recipe: dict | None = None, workers: int = 2) -> dict:
     torch.manual_seed(recipe["seed"])
     torch.set_num_threads(1)
     head = Head(hidden=recipe["hidden"], dropout=recipe.get("dropout", 0.1),
-                in_dim=head_input_dim(recipe))
+                parent_context=bool(recipe.get("parent_context")),
+                geometry=bool(recipe.get("geometry")))
     opt = torch.optim.AdamW(head.parameters(), lr=recipe["lr"], weight_decay=recipe["weight_decay"])
     steps = recipe["epochs"] * int(np.ceil(len(X) / recipe["batch"]))
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=recipe["lr"], total_steps=steps)

@@ -11,7 +11,7 @@ from pipeline.api import Artifact, StageInputError
 from stages.masks import MasksParams, encode_query, load_builtin_encoder, masks
 from stages.perception.crops import mask_box, pad_box
 from stages.perception.dataset import gt_regions
-from stages.perception.features import (ImageMaps, crop_descriptors, parent_descriptors,
+from stages.perception.features import (ImageMaps, crop_descriptors, object_context,
                                         whole_image_descriptors)
 from stages.perception.select import Candidate
 from stages.perception.vocab import canonical_text
@@ -32,10 +32,10 @@ def test_backbone_classifies_imagenet_pictures():
 
 def test_rendered_parts_retrieve_their_names(rendered_scene):
     """Text-to-region sanity on a scene the head never saw: each ground-truth region's
-    embedding (with its object's whole-image descriptor as context) ranks its own name first
+    embedding (with its object's descriptor and its layout in it as context) ranks its own name first
     among the names of the regions in view."""
     encoder, _ = load_builtin_encoder(MasksParams())
-    assert encoder.parent_context
+    assert encoder.head.parent_context and encoder.head.geometry
     s = rendered_scene
     hits = total = 0
     for v in range(len(s.rgb)):
@@ -48,7 +48,7 @@ def test_rendered_parts_retrieve_their_names(rendered_scene):
             cands.append(Candidate(m, mask_box(m), parent, mask_box(regions[parent][1])))
         whole = whole_image_descriptors(ImageMaps.of(s.rgb[v]), cands)
         emb = encoder.embed(crop_descriptors(s.rgb[v], cands, 0.4, True, encoder.crop_size),
-                            parent_descriptors(cands, list(range(len(cands))), whole))
+                            *object_context(cands, list(range(len(cands))), whole))
         pred = np.array(names)[np.argmax(emb @ texts.T, axis=1)]
         hits += int((pred == np.array([n for n, _, _ in regions])).sum())
         total += len(regions)

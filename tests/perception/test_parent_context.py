@@ -1,13 +1,15 @@
-"""Object context of the part head: which rows are a region's parent, and what the head reads."""
+"""Object context of the region head: which rows are a region's parent, its layout in the
+object, and what the head reads."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 import torch
 
+from stages.perception.context import GEOMETRY_SCALE, SELF_GEOMETRY, head_rows, region_geometry
 from stages.perception.dataset import VARIANT_BOX, VARIANT_PADDED, VARIANT_WHOLE
 from stages.perception.encoder import DESCRIPTOR_DIM, BuiltinEncoder, Head, head_input_dim
-from stages.perception.features import parent_descriptors
+from stages.perception.features import object_context
 from stages.perception.select import Candidate
 from stages.perception.training import head_inputs, parent_rows
 
@@ -18,6 +20,12 @@ def _view_rows(levels):
     variant = crops + [VARIANT_WHOLE] * len(levels)
     level = [lv for lv in levels for _ in (0, 1)] + list(levels)
     return variant, level
+
+
+def _rect(x0, y0, x1, y1, shape=(100, 100)):
+    m = np.zeros(shape, bool)
+    m[y0:y1, x0:x1] = True
+    return m
 
 
 def test_parent_rows_point_at_the_objects_whole_image_row():
@@ -40,30 +48,53 @@ def test_parent_rows_reject_a_broken_layout():
         parent_rows(np.array(variant, np.int8), np.array(level))
 
 
-def test_head_inputs_append_the_parent_only_with_parent_context():
+def test_region_geometry_of_a_part_in_its_object():
+    obj = _rect(10, 20, 60, 60)     # 50 x 40 box, filled: 2000 px
+    part = _rect(40, 30, 50, 50)    # 10 x 20: 200 px
+    g = region_geometry(part, obj)
+    np.testing.assert_allclose(g, [0.1, (44.5 - 10) / 50, (39.5 - 20) / 40, 0.2, 0.5,
+                                   np.log(0.5), 1.0], rtol=1e-6)
+    np.testing.assert_allclose(region_geometry(_rect(0, 0, 8, 8), _rect(0, 0, 8, 8)),
+                               SELF_GEOMETRY * [1, 0.875, 0.875, 1, 1, 1, 1], rtol=1e-6)
+    with pytest.raises(ValueError, match="empty"):
+        region_geometry(np.zeros((4, 4), bool), obj[:4, :4])
+
+
+def test_head_inputs_append_parent_and_geometry_as_the_recipe_says():
     variant, level = _view_rows(["object", "part"])
     desc = np.arange(6 * 3, dtype=np.float16).reshape(6, 3)
-    data = {"desc": desc, "variant": np.array(variant, np.int8), "level": np.array(level)}
+    geometry = np.arange(6 * 7, dtype=np.float32).reshape(6, 7)
+    data = {"desc": desc, "variant": np.array(variant, np.int8), "level": np.array(level),
+            "geometry": geometry}
     assert head_inputs(data, {}).shape == (6, 3)
-    x = head_inputs(data, {"parent_context": True})
-    assert x.shape == (6, 6) and x.dtype == np.float32
-    np.testing.assert_array_equal(x[:, 3:], np.repeat(desc[4:5], 6, 0))  # row 4: the object's whole
-    assert head_input_dim({"parent_context": True}) == 2 * DESCRIPTOR_DIM
+    x = head_inputs(data, {"parent_context": True, "geometry": True})
+    assert x.shape == (6, 13) and x.dtype == np.float32
+    np.testing.assert_array_equal(x[:, 3:6], np.repeat(desc[4:5], 6, 0))  # row 4: the object's whole
+    np.testing.assert_array_equal(x[:, 6:], GEOMETRY_SCALE * geometry)
+    assert head_input_dim({"parent_context": True, "geometry": True}) == 2 * DESCRIPTOR_DIM + 7
+    with pytest.raises(ValueError, match="agree"):
+        head_rows(desc, desc[:2], geometry, True, False)
 
 
-def test_parent_context_head_reads_the_object_descriptor():
+def test_a_context_head_reads_the_object_descriptor_and_geometry():
     torch.manual_seed(0)
-    plain, ctx = BuiltinEncoder(Head()), BuiltinEncoder(Head(in_dim=2 * DESCRIPTOR_DIM))
-    assert not plain.parent_context and ctx.parent_context
+    plain = BuiltinEncoder(Head())
+    ctx = BuiltinEncoder(Head(parent_context=True, geometry=True))
     desc, other = torch.randn(3, DESCRIPTOR_DIM), torch.randn(3, DESCRIPTOR_DIM)
-    np.testing.assert_array_equal(plain.embed(desc, other), plain.embed(desc))  # ignored
-    assert not np.allclose(ctx.embed(desc, other), ctx.embed(desc))  # read
-    np.testing.assert_allclose(ctx.embed(desc), ctx.embed(desc, desc), atol=1e-6)  # own parent
-    assert ctx.embed(desc[:0], other[:0]).shape == (0, 384)
+    geometry = np.random.default_rng(0).uniform(0, 1, (3, 7)).astype(np.float32)
+    np.testing.assert_array_equal(plain.embed(desc, other, geometry), plain.embed(desc))  # ignored
+    own = ctx.embed(desc, desc, np.repeat(SELF_GEOMETRY[None], 3, 0))
+    np.testing.assert_allclose(ctx.embed(desc), own, atol=1e-6)  # default: its own object
+    assert not np.allclose(ctx.embed(desc, other, np.repeat(SELF_GEOMETRY[None], 3, 0)), own)
+    assert not np.allclose(ctx.embed(desc, desc, geometry), own)
+    assert ctx.embed(desc[:0], other[:0], geometry[:0]).shape == (0, 384)
 
 
-def test_parent_descriptors_follow_each_candidates_parent():
-    m = np.ones((4, 4), bool)
-    cands = [Candidate(m, (0, 0, 4, 4), p, (0, 0, 4, 4)) for p in (0, 0, 2, 2)]
+def test_object_context_follows_each_candidates_parent():
+    masks = [_rect(0, 0, 40, 40), _rect(0, 0, 10, 10), _rect(50, 50, 90, 70), _rect(50, 50, 70, 70)]
+    cands = [Candidate(m, (0, 0, 1, 1), p, (0, 0, 1, 1)) for m, p in zip(masks, (0, 0, 2, 2))]
     whole = torch.arange(4.0)[:, None].repeat(1, 5)
-    assert parent_descriptors(cands, [1, 3, 2], whole)[:, 0].tolist() == [0.0, 2.0, 2.0]
+    parent_desc, geometry = object_context(cands, [1, 3, 2], whole)
+    assert parent_desc[:, 0].tolist() == [0.0, 2.0, 2.0]
+    np.testing.assert_allclose(geometry[:, 0], [100 / 1600, 400 / 800, 1.0])
+    assert object_context(cands, [], whole)[1].shape == (0, 7)
