@@ -313,15 +313,42 @@ def train_head(recipe: dict | None = None, workers: int = 2) -> dict:
     metrics = {"train_regions": int(len(X)), "val_regions": int(len(emb)),
                "final_loss": loss.item(), "data_seconds": round(t_data, 1),
                "total_seconds": round(time.perf_counter() - t0, 1)}
-    for v, vname in ((VARIANT_PADDED, "padded"), (VARIANT_BOX, "box"), (VARIANT_WHOLE, "whole")):
-        for level in ("object", "part"):
-            sel = (val["variant"] == v) & (val["level"] == level)
-            metrics[f"val_top1_{level}_{vname}"] = round(retrieval_top1(emb[sel], val["label"][sel], names), 4)
-            # among the names of its own level only, as the hierarchical query uses them
-            metrics[f"val_top1_{level}_{vname}_in_level"] = round(retrieval_top1(
-                emb[sel], val["label"][sel], level_names(names, level)), 4)
+    metrics.update(retrieval_metrics(emb, val, names))
     return {"state_dict": head.state_dict(), "key": recipe_key(recipe), "recipe": recipe,
             "classes": names, "metrics": metrics}
+
+
+def retrieval_metrics(emb: np.ndarray, data: dict[str, np.ndarray], names: list[str],
+                      prefix: str = "val") -> dict[str, float]:
+    """Top-1 per variant and level of region embeddings [N,384] of a descriptor set, among
+    all class names and (``_in_level``) among the names of the region's own level."""
+    metrics = {}
+    for v, vname in ((VARIANT_PADDED, "padded"), (VARIANT_BOX, "box"), (VARIANT_WHOLE, "whole")):
+        for level in ("object", "part"):
+            sel = (data["variant"] == v) & (data["level"] == level)
+            metrics[f"{prefix}_top1_{level}_{vname}"] = round(
+                retrieval_top1(emb[sel], data["label"][sel], names), 4)
+            # among the names of its own level only, as the hierarchical query uses them
+            metrics[f"{prefix}_top1_{level}_{vname}_in_level"] = round(retrieval_top1(
+                emb[sel], data["label"][sel], level_names(names, level)), 4)
+    return metrics
+
+
+def evaluate_head(head_path: str | Path, split: str, seeds: range, workers: int = 2) -> dict:
+    """Retrieval top-1 of a saved head on the ground-truth regions of random scenes of
+    `split` ("train": held-out scenes of the training instances when the seeds are not
+    training seeds; "heldout_instances": new instances and colour styles), unaugmented."""
+    import torch
+
+    from stages.perception.encoder import load_head
+
+    head, blob = load_head(head_path)
+    recipe = blob["recipe"]
+    data = build_set(seeds, recipe, split, False, workers)
+    with torch.no_grad():
+        emb = head(torch.from_numpy(head_inputs(data, recipe))).numpy()
+    return {"key": blob.get("key"), "split": split, "seeds": [seeds.start, seeds.stop],
+            "regions": int(len(emb)), **retrieval_metrics(emb, data, list(blob["classes"]), split)}
 
 
 def save_head(result: dict, folder: Path = REPO / "data" / "perception") -> Path:
@@ -348,7 +375,17 @@ def _main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=JSON",
                     help="override recipe entries, e.g. epochs=25 dropout=0.3")
+    ap.add_argument("--evaluate", nargs="+", default=None, metavar="HEAD",
+                    help="train nothing: print the retrieval top-1 of these head.pt files on "
+                         "--split scenes --seeds A B")
+    ap.add_argument("--split", default="heldout_instances", choices=("train", "heldout_instances"))
+    ap.add_argument("--seeds", nargs=2, type=int, default=[100000, 100020])
     args = ap.parse_args()
+    if args.evaluate:
+        for path in args.evaluate:
+            print(json.dumps({"head": path, **evaluate_head(path, args.split, range(*args.seeds),
+                                                            args.workers)}), flush=True)
+        return
     recipe = dict(DEFAULT_RECIPE)
     if args.seed is not None:
         recipe["seed"] = args.seed
