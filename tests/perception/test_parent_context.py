@@ -98,3 +98,23 @@ def test_object_context_follows_each_candidates_parent():
     assert parent_desc[:, 0].tolist() == [0.0, 2.0, 2.0]
     np.testing.assert_allclose(geometry[:, 0], [100 / 1600, 400 / 800, 1.0])
     assert object_context(cands, [], whole)[1].shape == (0, 7)
+
+
+def test_retrieval_metrics_count_per_level_and_within_it():
+    from stages.language.text_encoder import encode_texts
+    from stages.perception.training import class_names, level_names, retrieval_metrics
+    from stages.perception.vocab import canonical_text
+
+    names = class_names()
+    assert "drill" in level_names(names, "object") and "drill_button" in level_names(names, "part")
+    assert not set(level_names(names, "object")) & set(level_names(names, "part"))
+    labels = ["drill", "drill_handle", "mug_body"]
+    # the part rows are embedded as wrong names: their tool, then another tool's part
+    emb = encode_texts([canonical_text(n) for n in ("drill", "drill", "drill_handle")])
+    data = {"variant": np.array([VARIANT_PADDED] * 3, np.int8), "label": np.array(labels),
+            "level": np.array(["object", "part", "part"])}
+    m = retrieval_metrics(emb, data, names, prefix="t")
+    assert m["t_top1_object_padded"] == 1.0 and m["t_top1_part_padded"] == 0.0
+    # among part names "drill" is no candidate, and its nearest part name is the right one
+    assert m["t_top1_part_padded_in_level"] == 0.5
+    assert np.isnan(m["t_top1_part_box"])
