@@ -65,6 +65,12 @@ class QueryParams:
     its neighbours' mean less so (the AUC of "bottle head" Gaussians against the rest of the
     bottle rises from 0.69 to 0.92 at 32; LSR changes stay within the retraining noise,
     docs/results/lsr.md). 1: off (published)."""
+    part_temperature: float = 0.5
+    """Softmax temperature of the part level (0: ``temperature``). The part relevance is
+    min-max normalised inside the tool, so it needs no absolute scale and can keep LERF's
+    0.5; at the object level's 0.05 the pairwise softmax saturates: every Gaussian of the
+    tool whose cosine to the part's name beats the canonical negatives' by ~0.1 scores near
+    1, and the part keeps 70-80 % of the tool (docs/results/lsr.md)."""
     part_peak_fraction: float = 0.0
     """> 0: p1 is the peak of the part relevance (weighted centroid of this fraction of the
     tool's most relevant Gaussians, snapped to one of them), the part cluster the one holding
@@ -80,6 +86,8 @@ class QueryParams:
                 raise ValueError(f"query.{name} must lie in [0, 1], got {getattr(self, name)}")
         if self.temperature <= 0 or self.object_eps_m <= 0 or self.part_eps_m <= 0:
             raise ValueError("query.temperature, object_eps_m and part_eps_m must be > 0")
+        if self.part_temperature < 0:
+            raise ValueError(f"query.part_temperature must be >= 0, got {self.part_temperature}")
         if self.part_neighbours < 1:
             raise ValueError(f"query.part_neighbours must be >= 1, got {self.part_neighbours}")
         if self.verify_top_k < 0:
@@ -92,6 +100,7 @@ class QueryParams:
                             part_min_points=self.part_min_points, min_opacity=self.min_opacity,
                             cluster_score=self.cluster_score, verify_top_k=self.verify_top_k,
                             part_neighbours=self.part_neighbours,
+                            part_temperature=self.part_temperature,
                             part_peak_fraction=self.part_peak_fraction)
 
 

@@ -33,6 +33,7 @@ class LocateParams:
         names, else the tool counts as absent (NotLocated). 0 turns the check off.
     part_neighbours: each tool Gaussian's part-level cosines are averaged over its this many
         nearest tool Gaussians (itself included) before the relevance; 1 turns it off.
+    part_temperature: softmax temperature of the part level (0: ``temperature``).
     part_peak_fraction: > 0: p1 is the relevance peak (the weighted centroid of this fraction
         of the tool's Gaussians with the highest part relevance, snapped to one of them) and
         the part cluster the one holding it; 0: p1 is the top cluster's centroid (published).
@@ -49,6 +50,7 @@ class LocateParams:
     cluster_score: ClusterScore = "sum"
     verify_top_k: int = 2
     part_neighbours: int = 1
+    part_temperature: float = 0.0
     part_peak_fraction: float = 0.0
 
 
@@ -160,7 +162,8 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
     part_cos = cosines(tool_part_features,
                        np.vstack([np.asarray(part_embedding)[None, :], negative_embeddings]))
     part_raw = relevance_of_cosines(
-        neighbourhood_mean(means[object_index], part_cos, p.part_neighbours), p.temperature)
+        neighbourhood_mean(means[object_index], part_cos, p.part_neighbours),
+        p.part_temperature or p.temperature)
     part_norm = minmax_normalise(part_raw)
     part_rel = np.zeros(n, dtype=np.float32)
     part_rel[object_index] = part_norm

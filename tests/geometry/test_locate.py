@@ -203,3 +203,23 @@ def test_neighbour_averaging_denoises_part_features_and_the_peak_finds_the_trigg
     np.testing.assert_allclose(neighbourhood_mean(pts, vals, 2), [[2.0], [2.0], [6.5]])
     assert neighbourhood_mean(pts, vals, 1) is vals
 
+
+
+def test_a_saturated_part_softmax_keeps_the_whole_tool_and_the_part_temperature_does_not():
+    """Body features that lean towards the part's name (as a tool's parts do in the learned
+    space) beat the negatives by a margin: at the object level's temperature the pairwise
+    softmax is ~1 on the whole tool, min-max then keeps most of it as "the part"."""
+    from stages.geometry.locate import LocateParams
+
+    s = _scene(seed=2)
+    emb, body = s["emb"], s["part"] == "drill_body"
+    lean = _unit(s["part_feat"][body] + 0.9 * emb["drill_button"]).astype(np.float32)
+    s["part_feat"] = s["part_feat"].copy()
+    s["part_feat"][body] = lean
+    args = (s["means"], s["obj_feat"], s["part_feat"], emb["drill"], emb["drill_button"],
+            s["negatives"])
+    saturated = locate_part(*args, params=LocateParams(temperature=0.05))
+    graded = locate_part(*args, params=LocateParams(temperature=0.05, part_temperature=0.5))
+    on_button = lambda f: float(np.mean(s["part"][f.part_index] == "drill_button"))  # noqa: E731
+    assert on_button(saturated) < 0.5 < 0.9 < on_button(graded)
+    np.testing.assert_array_equal(graded.object_index, saturated.object_index)  # object level as is
