@@ -100,7 +100,7 @@ class BuiltinEncoder:
 
         parent_desc [B,2672] (whole-image descriptors of each region's object) and geometry
         [B,7] (context.region_geometry) are read only by a head trained with them; None =
-        each region is a filled rectangle that is its own object.
+        each region is its own object (its own descriptor, context.SELF_GEOMETRY).
         """
         if len(desc) == 0:
             return np.zeros((0, EMBED_DIM), np.float32)
