@@ -202,10 +202,11 @@ def _cached_view(view_key: str, scene, v: int, stride: int, max_alpha: float,
     import torch
 
     from stages.perception.dataset import CACHE, stable_key
+    from stages.perception.segment import SEGMENTER_VERSION
     from stages.perception.training import DESCRIPTOR_VERSION
 
     key = stable_key({"view": view_key, "stride": stride, "max_alpha": max_alpha,
-                      "v": DESCRIPTOR_VERSION})
+                      "v": DESCRIPTOR_VERSION, "segmenter": SEGMENTER_VERSION})
     path = CACHE / "evalviews" / f"{view_key}_{key}.pt"
     if path.exists():
         view = _View(**torch.load(path, weights_only=False))

@@ -2,11 +2,17 @@
 
 1. Fit the table plane to the back-projected depth with RANSAC; foreground = valid depth
    more than `min_height_m` above it (on the camera's side).
-2. Cut the foreground along depth discontinuities and take connected components: object
-   candidates.
+2. Link neighbouring foreground pixels whose depths differ by less than a relative step and
+   take the connected components of that pixel graph: object candidates. (Cutting pixels at
+   depth steps instead erased thin structures whole: a valve's wheel rim, a knife's blade.)
 3. Refine each object candidate with GrabCut started from its box and the depth prior.
-4. Graph-based segmentation (Felzenszwalb) of the RGB image, intersected with each object:
-   part candidates (sub-segments).
+4. Graph-based segmentation (Felzenszwalb) of the image in CIELAB with the lightness
+   down-weighted, intersected with each object: part candidates (sub-segments). Shading
+   changes lightness, not hue, and split a cap or a button along its lit and shaded faces in
+   RGB.
+
+Parameters were chosen on random training-split scenes (seeds 900000-900015), never on the
+evaluation scenes; docs/results/parts.md ("Class-agnostic masks") has the comparison.
 """
 from __future__ import annotations
 
@@ -15,10 +21,15 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 from skimage.segmentation import felzenszwalb
 
 from stages.perception.crops import mask_box
 from stages.perception.select import Candidate
+
+SEGMENTER_VERSION = 2
+"""Bumped when the segmenter's output changes (keys the evaluation's cached views)."""
 
 
 @dataclass(frozen=True)
@@ -32,15 +43,17 @@ class SegmentParams:
     plane_iterations: int = 200
     """RANSAC iterations for the table plane."""
     depth_jump_rel: float = 0.03
-    """A depth step larger than this fraction of the depth cuts the foreground."""
-    min_object_px: int = 150
+    """Neighbouring pixels whose depths differ by more than this fraction are not linked."""
+    min_object_px: int = 50
     """Object candidates smaller than this (pixels) are dropped."""
     grabcut_iterations: int = 2
     """GrabCut iterations per object (0 disables the refinement)."""
-    felzenszwalb_scale: float = 200.0
-    """Felzenszwalb scale (larger -> larger segments)."""
-    felzenszwalb_sigma: float = 0.6
+    felzenszwalb_scale: float = 150.0
+    """Felzenszwalb scale (larger -> larger segments), on CIELAB scaled to [0, 1]."""
+    felzenszwalb_sigma: float = 0.4
     """Felzenszwalb pre-smoothing sigma, pixels."""
+    lightness_weight: float = 0.2
+    """Weight of CIELAB lightness against the two chroma channels in the part segmentation."""
     min_part_px: int = 12
     """Sub-segments smaller than this (pixels) are merged away."""
     max_part_share: float = 0.85
@@ -94,22 +107,30 @@ def foreground_mask(depth: np.ndarray, K: np.ndarray, params: SegmentParams,
     pts = backproject(depth, K)
     n, d = fit_table_plane(pts[valid], params.plane_threshold_m, params.plane_iterations, rng)
     height = np.where(valid, pts @ n + d, 0.0)
-    fg = valid & (height > params.min_height_m)
-    fg = ndimage.binary_opening(fg, iterations=1)
-    return fg, height
+    # no morphological opening: it erased structures 1-2 px wide; specks of depth noise
+    # become components smaller than min_object_px and are dropped there
+    return valid & (height > params.min_height_m), height
 
 
-def depth_edges(depth: np.ndarray, rel: float) -> np.ndarray:
-    """bool [H,W]: pixels next to a depth step larger than rel x depth."""
+def depth_linked_components(foreground: np.ndarray, depth: np.ndarray, rel: float
+                            ) -> np.ndarray:
+    """Connected components int [H,W] (-1 off the foreground) of the 4-neighbour pixel graph
+    whose edges join foreground pixels with |z_a - z_b| <= rel x min(z_a, z_b)."""
+    h, w = foreground.shape
     z = depth.astype(np.float32)
-    edges = np.zeros(z.shape, bool)
-    dx = np.abs(np.diff(z, axis=1)) > rel * np.minimum(z[:, 1:], z[:, :-1]).clip(1e-3)
-    dy = np.abs(np.diff(z, axis=0)) > rel * np.minimum(z[1:], z[:-1]).clip(1e-3)
-    edges[:, 1:] |= dx
-    edges[:, :-1] |= dx
-    edges[1:] |= dy
-    edges[:-1] |= dy
-    return edges
+    index = np.arange(h * w).reshape(h, w)
+    rows, cols = [], []
+    for a, b in (((slice(None), slice(1, None)), (slice(None), slice(None, -1))),
+                 ((slice(1, None), slice(None)), (slice(None, -1), slice(None)))):
+        za, zb = z[a], z[b]
+        link = foreground[a] & foreground[b] & (
+            np.abs(za - zb) <= rel * np.minimum(za, zb).clip(1e-3))
+        rows.append(index[a][link])
+        cols.append(index[b][link])
+    rows, cols = np.concatenate(rows), np.concatenate(cols)
+    graph = coo_matrix((np.ones(len(rows), np.int8), (rows, cols)), shape=(h * w, h * w))
+    _, labels = connected_components(graph, directed=False)
+    return np.where(foreground, labels.reshape(h, w), -1)
 
 
 def _grabcut(rgb: np.ndarray, prior: np.ndarray, iterations: int) -> np.ndarray:
@@ -138,15 +159,11 @@ def object_candidates(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
                       params: SegmentParams, rng: np.random.Generator) -> list[np.ndarray]:
     """Whole-object masks bool [H,W], largest first."""
     fg, _ = foreground_mask(depth, K, params, rng)
-    cut = fg & ~depth_edges(depth, params.depth_jump_rel)
-    labels, n = ndimage.label(cut)
+    labels = depth_linked_components(fg, depth, params.depth_jump_rel)
+    ids, counts = np.unique(labels[fg], return_counts=True)
     masks = []
-    for i in range(1, n + 1):
+    for i in ids[counts >= params.min_object_px]:
         m = labels == i
-        if m.sum() < params.min_object_px:
-            continue
-        # give the cut edge pixels back to the component they touch
-        m = ndimage.binary_dilation(m, iterations=1) & fg
         if params.grabcut_iterations > 0:
             m = _grabcut(rgb, m, params.grabcut_iterations)
         m = ndimage.binary_fill_holes(m)
@@ -164,11 +181,20 @@ def object_candidates(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
     return out
 
 
+def shading_tolerant_lab(rgb: np.ndarray, lightness_weight: float) -> np.ndarray:
+    """uint8 RGB [H,W,3] -> float32 CIELAB [H,W,3] in [0, 1] with lightness scaled by
+    lightness_weight (OpenCV's 8-bit Lab: every channel spans 0..255)."""
+    lab = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2LAB).astype(np.float32) / 255.0
+    lab[..., 0] *= lightness_weight
+    return lab
+
+
 def part_candidates(rgb: np.ndarray, objects: list[np.ndarray], params: SegmentParams
                     ) -> list[tuple[int, np.ndarray]]:
     """Sub-segments (object index, bool mask [H,W]) from Felzenszwalb inside each object."""
-    seg = felzenszwalb(rgb, scale=params.felzenszwalb_scale, sigma=params.felzenszwalb_sigma,
-                       min_size=params.min_part_px)
+    seg = felzenszwalb(shading_tolerant_lab(rgb, params.lightness_weight),
+                       scale=params.felzenszwalb_scale, sigma=params.felzenszwalb_sigma,
+                       min_size=params.min_part_px, channel_axis=-1)
     out = []
     for oi, om in enumerate(objects):
         area = om.sum()

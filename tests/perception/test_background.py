@@ -48,4 +48,49 @@ def test_segmenter_recalls_the_rendered_objects(rendered_scene):
             total += 1
             hits += any((gt & m).sum() / (gt | m).sum() >= 0.5 for m in objects)
     assert total >= 3
-    assert hits / total >= 0.75
+    assert hits / total >= 0.9
+
+
+def test_depth_linking_keeps_thin_structures_and_splits_at_depth_steps():
+    from stages.perception.segment import depth_linked_components
+
+    depth = np.full((40, 60), 1.0, np.float32)
+    foreground = np.zeros(depth.shape, bool)
+    foreground[10, 5:55] = True          # a rim one pixel wide, 10 cm above the table
+    depth[10, 5:55] = 0.9
+    foreground[20:30, 5:25] = True       # two boxes touching in the image ...
+    depth[20:30, 5:25] = 0.5
+    foreground[20:30, 25:45] = True      # ... 30 cm apart in depth
+    depth[20:30, 25:45] = 0.8
+    labels = depth_linked_components(foreground, depth, 0.03)
+    assert np.all(labels[~foreground] == -1)
+    assert len(np.unique(labels[10, 5:55])) == 1
+    assert labels[25, 10] != labels[25, 30]
+    assert len(np.unique(labels[foreground])) == 3
+
+
+def test_part_colour_space_discounts_shading():
+    from stages.perception.segment import shading_tolerant_lab
+
+    red, shaded_red, white = (220, 30, 30), (150, 20, 20), (230, 230, 230)
+    lab = shading_tolerant_lab(np.array([[red, shaded_red, white]], np.uint8), 0.2)[0]
+    rgb = np.array([red, shaded_red, white], np.float32) / 255.0
+    # a shade of the cap is nearer the lit cap than the white body is, and much nearer than in RGB
+    assert np.linalg.norm(lab[0] - lab[1]) < 0.5 * np.linalg.norm(lab[0] - lab[2])
+    assert np.linalg.norm(lab[0] - lab[1]) < 0.5 * np.linalg.norm(rgb[0] - rgb[1])
+
+
+def test_segmenter_recalls_the_rendered_parts(rendered_scene):
+    s = rendered_scene
+    hits = total = 0
+    for v in range(len(s.rgb)):
+        cands = segment_view(s.rgb[v], s.depth[v], s.K, SegmentParams(), seed=v)
+        for oid in np.unique(s.object_id[v]):
+            for pid in np.unique(s.part_id[v][s.object_id[v] == oid]):
+                gt = (s.object_id[v] == oid) & (s.part_id[v] == pid)
+                if oid == 0 or pid == 0 or gt.sum() < 30:
+                    continue
+                total += 1
+                hits += max((gt & c.mask).sum() / (gt | c.mask).sum() for c in cands) >= 0.5
+    assert total >= 10
+    assert hits / total >= 0.9
