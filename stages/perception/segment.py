@@ -10,6 +10,10 @@
    down-weighted, intersected with each object: part candidates (sub-segments). Shading
    changes lightness, not hue, and split a cap or a button along its lit and shaded faces in
    RGB.
+5. Sub-segments that cover at least `refine_ratio` of their object's box (handles, bodies:
+   object-level under the default select threshold) are split again by a finer Felzenszwalb
+   on RGB; the pieces lying mostly inside them are added, so that large parts still have
+   part-level candidates (a hierarchy, as SAM's multi-granularity masks give).
 
 Parameters were chosen on random training-split scenes (seeds 900000-900015), never on the
 evaluation scenes; docs/results/parts.md ("Class-agnostic masks") has the comparison.
@@ -25,10 +29,10 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from skimage.segmentation import felzenszwalb
 
-from stages.perception.crops import mask_box
+from stages.perception.crops import box_area, mask_box
 from stages.perception.select import Candidate
 
-SEGMENTER_VERSION = 2
+SEGMENTER_VERSION = 3
 """Bumped when the segmenter's output changes (keys the evaluation's cached views)."""
 
 
@@ -54,6 +58,14 @@ class SegmentParams:
     """Felzenszwalb pre-smoothing sigma, pixels."""
     lightness_weight: float = 0.2
     """Weight of CIELAB lightness against the two chroma channels in the part segmentation."""
+    refine_ratio: float = 0.1
+    """Sub-segments covering at least this share of their object's box are split again."""
+    fine_scale: float = 200.0
+    """Felzenszwalb scale of that finer split, on RGB in [0, 1]."""
+    fine_sigma: float = 0.6
+    """Its pre-smoothing sigma, pixels."""
+    fine_inside: float = 0.5
+    """A fine segment is kept when at least this share of it lies inside the split segment."""
     min_part_px: int = 12
     """Sub-segments smaller than this (pixels) are merged away."""
     max_part_share: float = 0.85
@@ -189,27 +201,56 @@ def shading_tolerant_lab(rgb: np.ndarray, lightness_weight: float) -> np.ndarray
     return lab
 
 
+def _largest_piece(mask: np.ndarray) -> np.ndarray:
+    """The largest 4-connected piece of a bool mask (a segment may be cut by a shape)."""
+    labels, k = ndimage.label(mask)
+    if k <= 1:
+        return mask
+    sizes = ndimage.sum(mask, labels, range(1, k + 1))
+    return labels == (1 + int(np.argmax(sizes)))
+
+
+def _pieces(seg: np.ndarray, region: np.ndarray, min_px: int, max_px: float,
+            min_inside: float = 0.0) -> list[np.ndarray]:
+    """Segments of the label image `seg` inside `region` (bool), each cut to the region and
+    to its largest piece; kept with min_px..max_px pixels there and at least min_inside of
+    the segment's own pixels inside the region."""
+    out = []
+    ids, counts = np.unique(seg[region], return_counts=True)
+    for sid, cnt in zip(ids, counts):
+        if cnt < min_px or cnt > max_px:
+            continue
+        if min_inside > 0 and cnt < min_inside * int((seg == sid).sum()):
+            continue
+        m = _largest_piece((seg == sid) & region)
+        if m.sum() >= min_px:
+            out.append(m)
+    return out
+
+
 def part_candidates(rgb: np.ndarray, objects: list[np.ndarray], params: SegmentParams
                     ) -> list[tuple[int, np.ndarray]]:
-    """Sub-segments (object index, bool mask [H,W]) from Felzenszwalb inside each object."""
+    """Sub-segments (object index, bool mask [H,W]) inside each object: the CIELAB
+    Felzenszwalb segments, then the finer RGB pieces of those covering >= refine_ratio of
+    their object's box."""
     seg = felzenszwalb(shading_tolerant_lab(rgb, params.lightness_weight),
                        scale=params.felzenszwalb_scale, sigma=params.felzenszwalb_sigma,
                        min_size=params.min_part_px, channel_axis=-1)
+    fine = None
     out = []
     for oi, om in enumerate(objects):
-        area = om.sum()
-        ids, counts = np.unique(seg[om], return_counts=True)
-        for sid, cnt in zip(ids, counts):
-            if cnt < params.min_part_px or cnt > params.max_part_share * area:
+        coarse = _pieces(seg, om, params.min_part_px, params.max_part_share * om.sum())
+        out.extend((oi, m) for m in coarse)
+        box_px = max(box_area(mask_box(om)), 1)
+        for m in coarse:
+            if m.sum() < params.refine_ratio * box_px:
                 continue
-            m = (seg == sid) & om
-            # a segment may be split by the object's shape: keep its largest piece
-            lab, k = ndimage.label(m)
-            if k > 1:
-                sizes = ndimage.sum(m, lab, range(1, k + 1))
-                m = lab == (1 + int(np.argmax(sizes)))
-            if m.sum() >= params.min_part_px:
-                out.append((oi, m))
+            if fine is None:
+                fine = felzenszwalb(rgb, scale=params.fine_scale, sigma=params.fine_sigma,
+                                    min_size=params.min_part_px)
+            out.extend((oi, f) for f in _pieces(fine, m, params.min_part_px,
+                                                params.max_part_share * m.sum(),
+                                                params.fine_inside))
     return out
 
 
