@@ -32,7 +32,7 @@ from skimage.segmentation import felzenszwalb
 from stages.perception.crops import box_area, mask_box
 from stages.perception.select import Candidate
 
-SEGMENTER_VERSION = 3
+SEGMENTER_VERSION = 4
 """Bumped when the segmenter's output changes (keys the evaluation's cached views)."""
 
 
@@ -157,6 +157,9 @@ def _grabcut(rgb: np.ndarray, prior: np.ndarray, iterations: int) -> np.ndarray:
     core = ndimage.binary_erosion(prior, iterations=2)
     gc[core] = cv2.GC_FGD
     bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
+    # GrabCut seeds its colour models with k-means on OpenCV's process-global RNG: without a
+    # reset, a mask would depend on every GrabCut run before it in the same process
+    cv2.setRNGSeed(0)
     try:
         cv2.grabCut(np.ascontiguousarray(rgb[..., ::-1]), gc, None, bgd, fgd, iterations,
                     cv2.GC_INIT_WITH_MASK)

@@ -94,3 +94,30 @@ def test_segmenter_recalls_the_rendered_parts(rendered_scene):
                 hits += max((gt & c.mask).sum() / (gt | c.mask).sum() for c in cands) >= 0.5
     assert total >= 10
     assert hits / total >= 0.9
+
+
+def test_large_sub_segments_are_split_again(rendered_scene):
+    import dataclasses
+
+    s = rendered_scene
+    params = SegmentParams()
+    cands = segment_view(s.rgb[0], s.depth[0], s.K, params, seed=0)
+    coarse = segment_view(s.rgb[0], s.depth[0], s.K,
+                          dataclasses.replace(params, refine_ratio=1.0), seed=0)
+    assert len(cands) > len(coarse)
+    keys = {c.mask.tobytes() for c in coarse}
+    assert keys <= {c.mask.tobytes() for c in cands}          # the coarse level is kept whole
+    large = [c for i, c in enumerate(coarse) if c.parent != i and c.ratio >= params.refine_ratio]
+    for c in cands:
+        if c.mask.tobytes() in keys:
+            continue
+        # every added piece lies inside a large coarse sub-segment of its own object
+        assert any(l.parent == c.parent and (c.mask & ~l.mask).sum() == 0 for l in large)
+
+
+def test_segmentation_does_not_depend_on_earlier_calls(rendered_scene):
+    s = rendered_scene
+    first = segment_view(s.rgb[0], s.depth[0], s.K, SegmentParams(), seed=0)
+    segment_view(s.rgb[1], s.depth[1], s.K, SegmentParams(), seed=1)   # moves OpenCV's RNG
+    again = segment_view(s.rgb[0], s.depth[0], s.K, SegmentParams(), seed=0)
+    assert [c.mask.tobytes() for c in first] == [c.mask.tobytes() for c in again]
