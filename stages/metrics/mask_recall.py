@@ -1,12 +1,19 @@
 """Recall of the class-agnostic segmenter: every ground-truth object and part of a view
 against the candidates of `segment_view` (IoU >= 0.5), per class and overall.
 
-    python -m stages.metrics.mask_recall --set tuning|benchmark [--param NAME=VALUE ...] [--json]
+    python -m stages.metrics.mask_recall --set tuning|benchmark [--param NAME=VALUE ...]
+        [--features] [--json]
 
 tuning: random training-split scenes (seeds 900000-900015, 3 views each), disjoint from every
 training, validation and evaluation seed: the segmenter's parameters are chosen here.
 benchmark: every 3rd view of the evaluation scenes of configs/scenes/ (reported, never tuned on).
 Objects and parts smaller than MIN_GT_PX pixels in a view are not counted.
+
+--features also scores the HSE teacher built on those masks with the committed head (alpha
+0.1, gamma 0.4, stride 4): object-name accuracy (share of an object's feature cells whose
+nearest knowledge-base tool name is its own) and part-name accuracy (share of a part's cells
+whose part feature is nearest its own name among its tool's part names; cells without a part
+feature count as wrong), each averaged over (object or part, view).
 """
 from __future__ import annotations
 
@@ -43,16 +50,74 @@ def _best_iou(gt: np.ndarray, masks: list[np.ndarray]) -> float:
     return max(((gt & m).sum() / (gt | m).sum() for m in masks), default=0.0)
 
 
-def mask_recall(which: str, params=None) -> dict:
-    """Object and part recall (IoU >= 0.5) of the segmenter with `params` (SegmentParams)."""
+class _TeacherScorer:
+    """Name accuracy of the HSE teacher features of one view (see the module docstring)."""
+
+    def __init__(self, stride: int = 4):
+        import torch
+
+        from stages.language.knowledge import load_kb
+        from stages.language.text_encoder import encode_texts
+        from stages.masks import MasksParams, load_builtin_encoder
+
+        torch.set_num_threads(1)
+        self.encoder, _ = load_builtin_encoder(MasksParams())
+        self.tools = sorted(load_kb().tools)
+        self.tool_text = encode_texts([t.replace("_", " ") for t in self.tools])
+        self.encode, self.stride = encode_texts, stride
+
+    def _cells(self, mask: np.ndarray) -> np.ndarray:
+        H, W = mask.shape
+        s = self.stride
+        return mask.reshape(H // s, s, W // s, s).mean(axis=(1, 3)).reshape(-1) >= 0.5
+
+    def score(self, rgb, cands, object_id, part_id, names, part_names) -> dict:
+        from stages.perception.features import hse_view
+
+        view = hse_view(self.encoder, rgb, cands, 0.1, 0.4, self.stride)
+        obj = view.object_features.reshape(-1, view.object_features.shape[-1])
+        part = view.part_features.reshape(-1, view.part_features.shape[-1])
+        out = {"object": [], "part": []}
+        for oi, tool in enumerate(names):
+            cells = self._cells(object_id == oi + 1)
+            if tool not in self.tools or cells.sum() < 3:
+                continue
+            f = obj[cells]
+            f = f[np.linalg.norm(f, axis=1) > 0]
+            right = np.argmax(f @ self.tool_text.T, axis=1) == self.tools.index(tool)
+            out["object"].append(float(right.mean()) if len(f) else 0.0)
+            own = [p for p in part_names if p.startswith(tool + "_")]
+            if len(own) < 2:
+                continue
+            text = self.encode([p.replace("_", " ") for p in own])
+            for j, p in enumerate(own):
+                pc = self._cells((object_id == oi + 1) & (part_id == part_names.index(p) + 1))
+                if pc.sum() < 2:
+                    continue
+                f = part[pc]
+                has = np.linalg.norm(f, axis=1) > 0   # no part feature: wrong
+                out["part"].append(float((np.argmax(f @ text.T, axis=1) == j)[has].sum()
+                                         / len(f)))
+        return out
+
+
+def mask_recall(which: str, params=None, features: bool = False) -> dict:
+    """Object and part recall (IoU >= 0.5) of the segmenter with `params` (SegmentParams);
+    with features, the teacher's name accuracies too."""
     from stages.perception.segment import SegmentParams, segment_view
 
     params = params or SegmentParams()
     objects, parts = defaultdict(list), defaultdict(list)
+    names_hit = {"object": [], "part": []}
     n_candidates = []
+    scorer = _TeacherScorer() if features else None
     for i, (rgb, depth, K, object_id, part_id, names, part_names) in enumerate(_views(which)):
         cands = segment_view(rgb, depth, K, params, seed=i)
         n_candidates.append(len(cands))
+        if scorer is not None:
+            for level, hits in scorer.score(rgb, cands, object_id, part_id, names,
+                                            part_names).items():
+                names_hit[level].extend(hits)
         whole = [c.mask for j, c in enumerate(cands) if c.parent == j]
         every = [c.mask for c in cands]
         for oi, name in enumerate(names):
@@ -70,8 +135,12 @@ def mask_recall(which: str, params=None) -> dict:
         return {"recall": float(np.mean(hits)) if hits else float("nan"), "n": len(hits),
                 "per_class": {k: [int(sum(v)), len(v)] for k, v in sorted(table.items())}}
 
-    return {"set": which, "params": dataclasses.asdict(params), "objects": summary(objects),
-            "parts": summary(parts), "candidates_per_view": float(np.mean(n_candidates))}
+    out = {"set": which, "params": dataclasses.asdict(params), "objects": summary(objects),
+           "parts": summary(parts), "candidates_per_view": float(np.mean(n_candidates))}
+    if features:
+        out["teacher_name_accuracy"] = {k: float(np.mean(v)) if v else float("nan")
+                                        for k, v in names_hit.items()}
+    return out
 
 
 def main(argv=None) -> None:
@@ -81,6 +150,8 @@ def main(argv=None) -> None:
     ap.add_argument("--set", dest="which", default="tuning", choices=("tuning", "benchmark"))
     ap.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                     help="SegmentParams override, e.g. lightness_weight=1.0")
+    ap.add_argument("--features", action="store_true",
+                    help="also the teacher's object- and part-name accuracy (committed head)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     base = SegmentParams()
@@ -90,7 +161,7 @@ def main(argv=None) -> None:
         if not hasattr(base, name):
             raise SystemExit(f"mask_recall: SegmentParams has no field {name!r}")
         overrides[name] = type(getattr(base, name))(value)
-    result = mask_recall(args.which, dataclasses.replace(base, **overrides))
+    result = mask_recall(args.which, dataclasses.replace(base, **overrides), args.features)
     if args.json:
         print(json.dumps(result, indent=1))
         return
@@ -99,6 +170,9 @@ def main(argv=None) -> None:
         print(f"{level}: recall {r['recall']:.3f} over {r['n']}; " + ", ".join(
             f"{k} {h}/{n}" for k, (h, n) in r["per_class"].items()))
     print(f"candidates per view: {result['candidates_per_view']:.1f}")
+    if args.features:
+        acc = result["teacher_name_accuracy"]
+        print(f"teacher name accuracy: objects {acc['object']:.3f}, parts {acc['part']:.3f}")
 
 
 if __name__ == "__main__":
