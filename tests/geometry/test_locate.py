@@ -95,7 +95,8 @@ def test_factorised_head_gives_the_dense_relevance():
     text = _unit(rng.normal(size=(5, D)))
     np.testing.assert_allclose(relevance(feats, text[0], text[1:]),
                                relevance(feats.dense(), text[0], text[1:]), atol=2e-5)
-    np.testing.assert_allclose(feats[10:20].dense(), feats.dense()[10:20], rtol=1e-5)
+    # float32 matmuls of a row block and of all rows may sum in different orders
+    np.testing.assert_allclose(feats[10:20].dense(), feats.dense()[10:20], rtol=1e-5, atol=1e-5)
 
 
 def test_table_gaussians_with_bled_tool_features_are_kept_out(scene):
