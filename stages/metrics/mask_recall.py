@@ -47,7 +47,9 @@ def _views(which: str):
 
 
 def _best_iou(gt: np.ndarray, masks: list[np.ndarray]) -> float:
-    return max(((gt & m).sum() / (gt | m).sum() for m in masks), default=0.0)
+    from stages.metrics.parts import _iou
+
+    return max((_iou(m, gt) for m in masks), default=0.0)
 
 
 class _TeacherScorer:
@@ -65,11 +67,17 @@ class _TeacherScorer:
         self.tools = sorted(load_kb().tools)
         self.tool_text = encode_texts([t.replace("_", " ") for t in self.tools])
         self.encode, self.stride = encode_texts, stride
+        self._part_texts: dict = {}   # tool's part names -> their embeddings
 
     def _cells(self, mask: np.ndarray) -> np.ndarray:
-        H, W = mask.shape
-        s = self.stride
-        return mask.reshape(H // s, s, W // s, s).mean(axis=(1, 3)).reshape(-1) >= 0.5
+        from stages.metrics.parts import _gt_cells
+
+        return _gt_cells(mask, self.stride).reshape(-1)
+
+    def _part_text(self, parts: tuple[str, ...]) -> np.ndarray:
+        if parts not in self._part_texts:
+            self._part_texts[parts] = self.encode([p.replace("_", " ") for p in parts])
+        return self._part_texts[parts]
 
     def score(self, rgb, cands, object_id, part_id, names, part_names) -> dict:
         from stages.perception.features import hse_view
@@ -86,10 +94,10 @@ class _TeacherScorer:
             f = f[np.linalg.norm(f, axis=1) > 0]
             right = np.argmax(f @ self.tool_text.T, axis=1) == self.tools.index(tool)
             out["object"].append(float(right.mean()) if len(f) else 0.0)
-            own = [p for p in part_names if p.startswith(tool + "_")]
+            own = tuple(p for p in part_names if p.startswith(tool + "_"))
             if len(own) < 2:
                 continue
-            text = self.encode([p.replace("_", " ") for p in own])
+            text = self._part_text(own)
             for j, p in enumerate(own):
                 pc = self._cells((object_id == oi + 1) & (part_id == part_names.index(p) + 1))
                 if pc.sum() < 2:

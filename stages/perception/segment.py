@@ -214,16 +214,16 @@ def _largest_piece(mask: np.ndarray) -> np.ndarray:
 
 
 def _pieces(seg: np.ndarray, region: np.ndarray, min_px: int, max_px: float,
-            min_inside: float = 0.0) -> list[np.ndarray]:
+            min_inside: float = 0.0, seg_sizes: np.ndarray | None = None) -> list[np.ndarray]:
     """Segments of the label image `seg` inside `region` (bool), each cut to the region and
     to its largest piece; kept with min_px..max_px pixels there and at least min_inside of
-    the segment's own pixels inside the region."""
+    the segment's own pixels (seg_sizes [n_labels], from np.bincount) inside the region."""
     out = []
     ids, counts = np.unique(seg[region], return_counts=True)
     for sid, cnt in zip(ids, counts):
         if cnt < min_px or cnt > max_px:
             continue
-        if min_inside > 0 and cnt < min_inside * int((seg == sid).sum()):
+        if min_inside > 0 and cnt < min_inside * int(seg_sizes[sid]):
             continue
         m = _largest_piece((seg == sid) & region)
         if m.sum() >= min_px:
@@ -251,9 +251,10 @@ def part_candidates(rgb: np.ndarray, objects: list[np.ndarray], params: SegmentP
             if fine is None:
                 fine = felzenszwalb(rgb, scale=params.fine_scale, sigma=params.fine_sigma,
                                     min_size=params.min_part_px)
+                fine_sizes = np.bincount(fine.ravel())
             out.extend((oi, f) for f in _pieces(fine, m, params.min_part_px,
                                                 params.max_part_share * m.sum(),
-                                                params.fine_inside))
+                                                params.fine_inside, fine_sizes))
     return out
 
 
