@@ -47,6 +47,7 @@ masks:  # read by stage `masks` (stages.masks)
   backend: builtin  # Perception backend; `oracle` (ground-truth masks) is an ablation for synthetic scenes.
   features: hse  # Feature recipe of the builtin backend: `hse` (alpha select, context-padded mask-pooled part crops, background zero) or `baseline`, the GraspSplats recipe on the same encoder (plain box crops pasted into the box, no select, no padding, no background zeroing): the "without HSE" ablation of the LSR table.
   alpha: 0.1  # Select threshold: a mask covering less than alpha of its object's box is part-level.
+  part_cover: true  # Draw the object-level sub-segments on the part level too, beneath the part-level masks (stages/perception/select.py), so large parts (handles, a valve wheel) have part-level features over their whole extent. False: the part level holds only masks with r < alpha.
   gamma: 0.4  # Context padding of part crops: the box grows to (1 + gamma) x its width and height.
   feature_stride: 4  # Feature maps are H/stride x W/stride (4 -> 80 x 60 at 320 x 240).
   head_path: data/perception/head.pt  # Builtin head weights (relative to the repository or absolute).

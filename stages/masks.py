@@ -33,6 +33,10 @@ class MasksParams:
     "without HSE" ablation of the LSR table."""
     alpha: float = 0.1
     """Select threshold: a mask covering less than alpha of its object's box is part-level."""
+    part_cover: bool = True
+    """Draw the object-level sub-segments on the part level too, beneath the part-level masks
+    (stages/perception/select.py), so large parts (handles, a valve wheel) have part-level
+    features over their whole extent. False: the part level holds only masks with r < alpha."""
     gamma: float = 0.4
     """Context padding of part crops: the box grows to (1 + gamma) x its width and height."""
     feature_stride: int = 4
@@ -129,7 +133,7 @@ def masks(capture: Artifact, params: MasksParams) -> Output:
     for v in tqdm(range(V), desc="masks", file=sys.stderr, disable=None):
         if params.backend == "onnx":
             views.append(models.view_features(rgb[v], params.alpha, params.gamma,
-                                              params.feature_stride))
+                                              params.feature_stride, params.part_cover))
             continue
         if params.backend == "oracle":
             from stages.perception.oracle import oracle_candidates
@@ -145,7 +149,7 @@ def masks(capture: Artifact, params: MasksParams) -> Output:
             views.append(baseline_view(encoder, rgb[v], cands, params.feature_stride))
             continue
         views.append(hse_view(encoder, rgb[v], cands, params.alpha, params.gamma,
-                              params.feature_stride))
+                              params.feature_stride, cover=params.part_cover))
     arrays = {
         "object_features": np.stack([f.object_features for f in views]).astype(np.float16),
         "part_features": np.stack([f.part_features for f in views]).astype(np.float16),
@@ -155,7 +159,8 @@ def masks(capture: Artifact, params: MasksParams) -> Output:
     }
     record = {
         "backend": params.backend, "features": params.features, "alpha": params.alpha,
-        "gamma": params.gamma, "feature_stride": params.feature_stride, "head_key": key,
+        "gamma": params.gamma, "part_cover": params.part_cover,
+        "feature_stride": params.feature_stride, "head_key": key,
         "feature_dim": int(arrays["part_features"].shape[-1]),
         "objects_per_view": [f.n_objects for f in views],
         "parts_per_view": [f.n_parts for f in views],

@@ -206,7 +206,8 @@ def _cached_view(view_key: str, scene, v: int, stride: int, max_alpha: float,
     from stages.perception.training import DESCRIPTOR_VERSION
 
     key = stable_key({"view": view_key, "stride": stride, "max_alpha": max_alpha,
-                      "v": DESCRIPTOR_VERSION, "segmenter": SEGMENTER_VERSION})
+                      "v": DESCRIPTOR_VERSION, "segmenter": SEGMENTER_VERSION,
+                      "crops": 2})  # 2: crops of every sub-segment (the part cover)
     path = CACHE / "evalviews" / f"{view_key}_{key}.pt"
     if path.exists():
         view = _View(**torch.load(path, weights_only=False))
@@ -225,13 +226,14 @@ def _cached_view(view_key: str, scene, v: int, stride: int, max_alpha: float,
 
 def _crops(view: _View, gamma: float):
     """Padded-crop descriptors [n,2672] of every candidate that some alpha of the run can
-    make part-level (ratio < max_alpha); zero rows for the others. Computed once per gamma."""
+    put on the part level (ratio < max_alpha, or any sub-segment: the part cover); zero rows
+    for the others. Computed once per gamma."""
     import torch
 
     from stages.perception.features import crop_descriptors
 
     if gamma not in view.crops:
-        idx = [i for i, c in enumerate(view.cands) if c.ratio < view.max_alpha]
+        idx = [i for i, c in enumerate(view.cands) if c.ratio < view.max_alpha or c.parent != i]
         full = torch.zeros(len(view.cands), 2672)
         if idx:
             full[idx] = crop_descriptors(view.rgb, [view.cands[i] for i in idx], gamma, True, 128)
@@ -239,11 +241,11 @@ def _crops(view: _View, gamma: float):
     return view.crops[gamma]
 
 
-def _ours(encoder, view: _View, alpha: float, gamma: float, stride: int):
+def _ours(encoder, view: _View, alpha: float, gamma: float, stride: int, cover: bool):
     from stages.perception.features import assemble_hse
     from stages.perception.select import select_levels
 
-    oi, pi = select_levels(view.cands, alpha)
+    oi, pi = select_levels(view.cands, alpha, cover)
     return assemble_hse(encoder, view.cands, oi, pi, view.whole, _crops(view, gamma)[pi],
                         view.rgb.shape[:2], stride, view.dense), pi
 
@@ -257,7 +259,7 @@ def _baseline(encoder, view: _View, stride: int):
 
 def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int = 2,
                    views: int = 3, stride: int = 4, alpha: float = 0.1, gamma: float = 0.4,
-                   sweep: bool = True, figure_path: str | None = None,
+                   cover: bool = True, sweep: bool = True, figure_path: str | None = None,
                    sweep_png: str | None = None,
                    sets: tuple[str, ...] = ("benchmark", "heldout_scenes", "heldout_instances"),
                    n_threads: int = 1) -> dict:
@@ -287,6 +289,7 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
     queries = encode_texts(list(QUERY_ITEMS))
     result: dict = {"settings": {"scenes_per_item": scenes_per_item, "views": views,
                                  "stride": stride, "alpha": alpha, "gamma": gamma,
+                                 "part_cover": cover,
                                  "heads": [str(p) for p in head_paths]}, "sets": {}}
     figure_view = None
     view_cache: dict = {}
@@ -313,7 +316,7 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
                 ious = [_iou(c.mask, gt) for c in view.cands]
                 recall_hits += max(ious, default=0.0) >= 0.5
                 for enc in encoders:
-                    ours, pi = _ours(enc, view, alpha, gamma, stride)
+                    ours, pi = _ours(enc, view, alpha, gamma, stride, cover)
                     base = _baseline(enc, view, stride)
                     rows["ours"].append(all_metrics(relevance(ours.part_features, q, negatives), gt_cells))
                     rows["baseline"].append(all_metrics(relevance(base.part_features, q, negatives), gt_cells))
@@ -332,7 +335,7 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
                     if sweep_rows is not None:
                         for a in ALPHAS:
                             for g in GAMMAS:
-                                f, _ = _ours(enc, view, a, g, stride)
+                                f, _ = _ours(enc, view, a, g, stride, cover)
                                 m = all_metrics(relevance(f.part_features, q, negatives), gt_cells)
                                 sweep_rows.setdefault((a, g), []).append((m["MAE"], m["P_En"]))
                 if encoders and tool == "drill" and split == sets[0] and (
@@ -357,14 +360,14 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
                                  "mask_recall": recall_hits / max(recall_total, 1),
                                  "gt_parts": recall_total}
     if figure_path and figure_view is not None:
-        _relevance_figure(figure_view, negatives, alpha, gamma, stride, figure_path)
+        _relevance_figure(figure_view, negatives, alpha, gamma, stride, figure_path, cover)
     sw = result["sets"][sets[0]]["items"].get("flashlight switch", {}).get("sweep")
     if sweep_png and sw:
         _sweep_figure(sw, sweep_png)
     return result
 
 
-def _relevance_figure(figure_view, negatives, alpha, gamma, stride, path):
+def _relevance_figure(figure_view, negatives, alpha, gamma, stride, path, cover=True):
     """Object- and part-level relevance of ours and the baseline on one drill view (Fig. 5)."""
     import matplotlib
 
@@ -375,7 +378,7 @@ def _relevance_figure(figure_view, negatives, alpha, gamma, stride, path):
 
     view, gt, text, enc = figure_view
     q_obj, q_part = encode_texts(["drill", text])
-    ours, _ = _ours(enc, view, alpha, gamma, stride)
+    ours, _ = _ours(enc, view, alpha, gamma, stride, cover)
     base = _baseline(enc, view, stride)
     panels = [("RGB", view.rgb), ("ground truth: drill button", gt.astype(float)),
               ("ours: object 'drill'", relevance(ours.object_features, q_obj, negatives)),
@@ -514,6 +517,8 @@ if __name__ == "__main__":
     ap.add_argument("--scenes-per-item", type=int, default=2)
     ap.add_argument("--views", type=int, default=3)
     ap.add_argument("--no-sweep", action="store_true")
+    ap.add_argument("--no-part-cover", action="store_true",
+                    help="part level = masks with r < alpha only (select.py)")
     ap.add_argument("--out", default=None, help="markdown report")
     ap.add_argument("--json", default=None, help="raw result JSON")
     ap.add_argument("--figure", default=None, help="relevance picture PNG (drill)")
@@ -521,7 +526,8 @@ if __name__ == "__main__":
     ap.add_argument("--sets", nargs="*", default=["benchmark", "heldout_scenes", "heldout_instances"])
     args = ap.parse_args()
     res = evaluate_parts(head_paths=args.heads, scenes_per_item=args.scenes_per_item,
-                         views=args.views, sweep=not args.no_sweep, figure_path=args.figure,
+                         views=args.views, cover=not args.no_part_cover,
+                         sweep=not args.no_sweep, figure_path=args.figure,
                          sweep_png=args.sweep_png, sets=tuple(args.sets))
     if args.json:
         with open(args.json, "w") as f:

@@ -3,7 +3,8 @@
 HSE (ours): alpha select; object-level embeddings from the whole image's maps averaged inside
 each object mask; part-level embeddings from context-padded crops (gamma) pooled with the
 part mask and projected onto the part mask only; zero outside all masks of a level (the
-background constraint).
+background constraint). With the part cover (select.py) the object-level sub-segments are
+drawn on the part level too, beneath the finer part-level masks.
 Baseline (GraspSplats recipe): every sub-segment is a part (no select); plain box crops
 (no padding, no mask) pasted back into the whole box; pixels outside all boxes/masks keep the
 whole-image per-cell embedding (no background zeroing).
@@ -182,15 +183,16 @@ def assemble_baseline(encoder: BuiltinEncoder, cands: list[Candidate], whole_des
 
 
 def hse_view(encoder: BuiltinEncoder, rgb: np.ndarray, cands: list[Candidate], alpha: float,
-             gamma: float, stride: int, levels: tuple[list[int], list[int]] | None = None
-             ) -> ViewFeatures:
+             gamma: float, stride: int, levels: tuple[list[int], list[int]] | None = None,
+             cover: bool = True) -> ViewFeatures:
     """The HSE feature maps of one view (see the module docstring).
 
     levels: (object indices, part indices) to use instead of the alpha select (oracle).
+    cover: the part cover of select_levels (object-level sub-segments beneath the parts).
     """
     H, W = rgb.shape[:2]
     maps = ImageMaps.of(rgb)
-    obj_idx, part_idx = levels if levels is not None else select_levels(cands, alpha)
+    obj_idx, part_idx = levels if levels is not None else select_levels(cands, alpha, cover)
     part_desc = crop_descriptors(rgb, [cands[i] for i in part_idx], gamma, True, encoder.crop_size)
     return assemble_hse(encoder, cands, obj_idx, part_idx, whole_image_descriptors(maps, cands),
                         part_desc, (H, W), stride,

@@ -229,13 +229,15 @@ class OnnxModels:
         return cv2.resize(grid, (out_hw[1], out_hw[0]), interpolation=cv2.INTER_LINEAR).reshape(
             out_hw[0], out_hw[1], -1)
 
-    def view_features(self, rgb: np.ndarray, alpha: float, gamma: float, stride: int) -> ViewFeatures:
-        """HSE maps of one view with the ONNX models: alpha select; object level = CLIP of
-        the object box; part level = CLIP of the gamma-padded part box, painted on the part
-        mask only; zero outside all masks of a level."""
+    def view_features(self, rgb: np.ndarray, alpha: float, gamma: float, stride: int,
+                      cover: bool = True) -> ViewFeatures:
+        """HSE maps of one view with the ONNX models: alpha select (with the part cover,
+        select.py); object level = CLIP of the object box; part level = CLIP of the
+        gamma-padded part box, painted on the part mask only; zero outside all masks of a
+        level."""
         H, W = rgb.shape[:2]
         cands = self.segment(rgb)
-        obj_idx, part_idx = select_levels(cands, alpha)
+        obj_idx, part_idx = select_levels(cands, alpha, cover)
         obj_emb = self.encode_crops(rgb, [cands[i].box for i in obj_idx])
         part_emb = self.encode_crops(rgb, [pad_box(cands[i].box, gamma, W, H) for i in part_idx])
         obj_labels = label_image(cands, obj_idx, (H, W), whole_on_top=True)

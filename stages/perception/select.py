@@ -6,6 +6,13 @@ with box B(O). Its ratio is r(m) = |m| / |B(O)|, the share of the object's box t
 covers. A candidate is part-level when r(m) < alpha and object-level otherwise: whole objects
 fill a large share of their own box, functional parts (trigger, switch, button, cap) a
 small one. Larger alpha sends larger sub-segments (handles, bodies) to the part level.
+
+Part cover (`cover=True`, the default of the masks stage): the object-level sub-segments are
+also drawn on the part level, beneath the part-level ones (smaller masks on top), so every
+object pixel that some sub-segment holds has a part-level feature from its finest segment.
+Without it a handle or a valve wheel (r >= alpha) had part-level features only where its
+finer pieces happened to be cut out, and zero elsewhere: its part relevance was blank over
+40-100 % of its pixels in the benchmark views (docs/results/parts.md, "Part cover").
 """
 from __future__ import annotations
 
@@ -41,12 +48,19 @@ class Candidate:
         return self.area / max(box_area(self.parent_box), 1)
 
 
-def select_levels(candidates: list[Candidate], alpha: float) -> tuple[list[int], list[int]]:
-    """Indices of object-level and part-level candidates: part iff ratio < alpha."""
+def select_levels(candidates: list[Candidate], alpha: float, cover: bool = False
+                  ) -> tuple[list[int], list[int]]:
+    """Indices of object-level and part-level candidates: part iff ratio < alpha.
+
+    cover: the part level also lists the object-level sub-segments (parent is another
+    candidate), after the part-level ones; they then belong to both levels.
+    """
     if not 0.0 < alpha < 1.0:
         raise ValueError(f"select_levels: alpha must be in (0, 1), got {alpha}")
     objects = [i for i, c in enumerate(candidates) if c.ratio >= alpha]
     parts = [i for i, c in enumerate(candidates) if c.ratio < alpha]
+    if cover:
+        parts += [i for i in objects if candidates[i].parent != i]
     return objects, parts
 
 

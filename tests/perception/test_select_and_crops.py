@@ -38,6 +38,17 @@ def test_part_level_iff_ratio_below_alpha(alpha, parts):
     assert sorted(objects + part_idx) == [0, 1, 2]
 
 
+def test_part_cover_adds_object_level_sub_segments_beneath_the_parts():
+    c = _cands()
+    objects, part_idx = select_levels(c, 0.1, cover=True)
+    assert objects == [0, 1]            # the big sub-segment stays object-level as well
+    assert part_idx == [2, 1]           # ... and is drawn on the part level; the object is not
+    labels = label_image(c, part_idx, (100, 100))
+    assert labels[25, 55] == 1          # the small part on top of the big one
+    assert labels[30, 20] == 2          # the big sub-segment's pixels are no longer blank
+    assert labels[45, 50] == 0          # object pixels outside every sub-segment stay blank
+
+
 def test_alpha_out_of_range_is_rejected():
     with pytest.raises(ValueError, match="alpha"):
         select_levels(_cands(), 0.0)
