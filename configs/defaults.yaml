@@ -51,7 +51,7 @@ masks:  # read by stage `masks` (stages.masks)
   gamma: 0.4  # Context padding of part crops: the box grows to (1 + gamma) x its width and height.
   feature_stride: 4  # Feature maps are H/stride x W/stride (4 -> 80 x 60 at 320 x 240).
   head_path: data/perception/head.pt  # Builtin head weights (relative to the repository or absolute).
-  head_key: 63c9ce8990b21489  # Expected training key of the head (data/perception/head.json); empty = accept any.
+  head_key: c5eac2aeab367c0f  # Expected training key of the head (data/perception/head.json); empty = accept any.
   grabcut_iterations: 2  # GrabCut refinement iterations per object mask (0 = off).
   onnx_clip_image: ''  # ONNX CLIP image encoder: image [B,3,S,S] (CLIP-normalised) -> embedding [B,D].
   onnx_clip_text: ''  # ONNX CLIP text encoder: input_ids int64 [B,L] -> embedding [B,D].

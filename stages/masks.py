@@ -43,7 +43,7 @@ class MasksParams:
     """Feature maps are H/stride x W/stride (4 -> 80 x 60 at 320 x 240)."""
     head_path: str = "data/perception/head.pt"
     """Builtin head weights (relative to the repository or absolute)."""
-    head_key: str = "63c9ce8990b21489"
+    head_key: str = "c5eac2aeab367c0f"
     """Expected training key of the head (data/perception/head.json); empty = accept any."""
     grabcut_iterations: int = 2
     """GrabCut refinement iterations per object mask (0 = off)."""

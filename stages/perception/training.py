@@ -29,7 +29,7 @@ TRAINING_SET_VERSION = 2
 
 DEFAULT_RECIPE = {
     "split": "train",
-    "train_seeds": [0, 160],
+    "train_seeds": [0, 480],
     "val_seeds": [100000, 100020],
     "views": 3,
     "crop_size": 128,
