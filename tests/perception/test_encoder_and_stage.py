@@ -87,3 +87,26 @@ def test_masks_stage_rejects_bad_input(rendered_scene):
         masks(_capture_artifact(rendered_scene), MasksParams(head_key="0" * 16))
     with pytest.raises(StageInputError, match="feature_stride"):
         masks(_capture_artifact(rendered_scene), MasksParams(feature_stride=7))
+
+
+def test_part_cover_gives_every_part_pixel_a_part_feature(rendered_scene, random_head_encoder):
+    """With the part cover the part level reaches the large parts (bodies, handles) that
+    the select rule keeps at the object level; the background stays zero either way."""
+    from stages.perception.features import hse_view
+    from stages.perception.segment import SegmentParams, segment_view
+
+    s = rendered_scene
+    share = {}
+    for cover in (False, True):
+        inside, outside = [], []
+        for v in range(len(s.rgb)):
+            cands = segment_view(s.rgb[v], s.depth[v], s.K, SegmentParams(), seed=v)
+            f = hse_view(random_head_encoder, s.rgb[v], cands, 0.1, 0.4, 4, cover=cover)
+            has = np.linalg.norm(f.part_features, axis=-1) > 0
+            h, w = has.shape
+            part_cells = (s.part_id[v] > 0).reshape(h, 4, w, 4).mean(axis=(1, 3)) >= 0.5
+            inside.append(has[part_cells].mean())
+            outside.append(has[~part_cells].mean())
+        share[cover] = (float(np.mean(inside)), float(np.mean(outside)))
+    assert share[False][0] < 0.5 < 0.95 < share[True][0]
+    assert share[True][1] < 0.02
