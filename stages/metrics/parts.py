@@ -443,7 +443,10 @@ def report_markdown(result: dict, command: str) -> str:
              "itself). r(m) = |m| / |box(O)|. m is part-level iff r(m) < alpha, else object-level.",
              "Whole objects fill much of their own box (r ~ 0.4-0.9); functional parts (trigger,",
              "switch, button, cap) cover a small share of it; a larger alpha sends larger",
-             "sub-segments (handles, bodies) to the part level as well.", "",
+             "sub-segments (handles, bodies) to the part level as well. With the part cover",
+             "(settings `part_cover`, the masks stage's default) the object-level sub-segments are",
+             "drawn on the part level too, beneath the part-level masks, so a large part is not",
+             "blank there; whole objects never are.", "",
              "Localisation top-1 / margin: among the part-level regions of a view, does the region",
              "overlapping the ground-truth part (IoU >= 0.5) have the highest cosine to the query,",
              "and by how much it beats the best other region (no such region = a miss).", ""]
