@@ -46,7 +46,7 @@ sfm:  # read by stage `sfm` (stages.sfm)
 masks:  # read by stage `masks` (stages.masks)
   backend: builtin  # Perception backend; `oracle` (ground-truth masks) is an ablation for synthetic scenes.
   features: hse  # Feature recipe of the builtin backend: `hse` (alpha select, context-padded mask-pooled part crops, background zero) or `baseline`, the GraspSplats recipe on the same encoder (plain box crops pasted into the box, no select, no padding, no background zeroing): the "without HSE" ablation of the LSR table.
-  alpha: 0.1  # Select threshold: a mask covering less than alpha of its object's box is part-level.
+  alpha: 0.1  # Select threshold: a mask covering less than alpha of its object's box is part-level. With part_cover on, every sub-segment reaches the part level whatever alpha is; alpha then only decides which sub-segments are object-level too (drawn beneath their whole object there), so the maps barely depend on it (docs/results/parts.md, "Part cover").
   part_cover: true  # Draw the object-level sub-segments on the part level too, beneath the part-level masks (stages/perception/select.py), so large parts (handles, a valve wheel) have part-level features over their whole extent. False: the part level holds only masks with r < alpha.
   gamma: 0.4  # Context padding of part crops: the box grows to (1 + gamma) x its width and height.
   feature_stride: 4  # Feature maps are H/stride x W/stride (4 -> 80 x 60 at 320 x 240).

@@ -32,7 +32,10 @@ class MasksParams:
     (plain box crops pasted into the box, no select, no padding, no background zeroing): the
     "without HSE" ablation of the LSR table."""
     alpha: float = 0.1
-    """Select threshold: a mask covering less than alpha of its object's box is part-level."""
+    """Select threshold: a mask covering less than alpha of its object's box is part-level.
+    With part_cover on, every sub-segment reaches the part level whatever alpha is; alpha then
+    only decides which sub-segments are object-level too (drawn beneath their whole object
+    there), so the maps barely depend on it (docs/results/parts.md, "Part cover")."""
     part_cover: bool = True
     """Draw the object-level sub-segments on the part level too, beneath the part-level masks
     (stages/perception/select.py), so large parts (handles, a valve wheel) have part-level

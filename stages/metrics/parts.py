@@ -272,7 +272,9 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
     against the ground-truth part mask at feature resolution. Averages over the heads in
     head_paths (one per training seed; default: the committed head). Also reports mask recall
     (IoU >= 0.5), localisation top-1 and margin of the right region over the second best, and
-    (sweep) the alpha x gamma grid of MAE and P_En on "flashlight switch".
+    (sweep) the alpha x gamma grid of MAE and P_En on "flashlight switch", with the part
+    cover off: the cover puts every sub-segment on the part level, so alpha no longer changes
+    the part map and the sweep shows the select rule alone.
     """
     import torch
 
@@ -335,7 +337,7 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
                     if sweep_rows is not None:
                         for a in ALPHAS:
                             for g in GAMMAS:
-                                f, _ = _ours(enc, view, a, g, stride, cover)
+                                f, _ = _ours(enc, view, a, g, stride, False)
                                 m = all_metrics(relevance(f.part_features, q, negatives), gt_cells)
                                 sweep_rows.setdefault((a, g), []).append((m["MAE"], m["P_En"]))
                 if encoders and tool == "drill" and split == sets[0] and (
@@ -411,7 +413,7 @@ def _sweep_figure(sweep: dict, path: str):
         ax.set_yticks(range(len(ALPHAS)), [str(a) for a in ALPHAS])
         ax.set_xlabel("gamma")
         ax.set_ylabel("alpha")
-        ax.set_title(f"flashlight switch: {name}", fontsize=9)
+        ax.set_title(f"flashlight switch, part cover off: {name}", fontsize=9)
         for i in range(len(ALPHAS)):
             for j in range(len(GAMMAS)):
                 ax.text(j, i, f"{grid[i, j, k]:.2f}", ha="center", va="center", fontsize=7, color="w")
@@ -498,7 +500,11 @@ def report_markdown(result: dict, command: str) -> str:
         lines.append("")
         sw = data["items"].get("flashlight switch", {}).get("sweep")
         if sw:
-            lines += ["Alpha x gamma sweep on \"flashlight switch\" (MAE / P_En):", "",
+            lines += ["Alpha x gamma sweep on \"flashlight switch\" (MAE / P_En), part cover "
+                      "off: the select rule alone. With the cover every sub-segment is on the "
+                      "part level whatever alpha is (alpha then decides only the object level, "
+                      "where whole objects are drawn on top), so the part map, and this grid, "
+                      "would not change with alpha; the cover's own value is the table above.", "",
                       "| alpha \\ gamma | " + " | ".join(str(g) for g in GAMMAS) + " |",
                       "|---|" + "---|" * len(GAMMAS)]
             for a in ALPHAS:
