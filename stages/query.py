@@ -79,6 +79,12 @@ class QueryParams:
     """Gaussians lower than this above the table plane (table frame z = 0) are the table or
     below it and never part of a tool, metres. Table Gaussians next to a tool take on its
     features in training (their pixels carry no feature target) and would join its cluster."""
+    text_prompts: Literal["ensemble", "canonical"] = "ensemble"
+    """How the tool's and the part's names become query vectors (the other tools' names too):
+    "ensemble": the mean embedding of the name's phrases in the perception vocabulary
+    (stages/perception/prompts.py; text-to-part retrieval among part names on held-out scenes
+    0.884 -> 0.965, docs/results/parts.md); "canonical": the name's text alone ("drill
+    button"). The canonical negatives are encoded as they are."""
 
     def __post_init__(self) -> None:
         for name in ("threshold", "object_threshold", "min_opacity", "part_peak_fraction"):
@@ -102,11 +108,6 @@ class QueryParams:
                             part_neighbours=self.part_neighbours,
                             part_temperature=self.part_temperature,
                             part_peak_fraction=self.part_peak_fraction)
-
-
-def text_of(name: str) -> str:
-    """`spray_bottle` -> "spray bottle": the text a canonical name is encoded as."""
-    return name.replace("_", " ")
 
 
 def _decoder_weights(splat: Artifact) -> dict[str, np.ndarray]:
@@ -152,6 +153,7 @@ def _kb_tool_names() -> list[str]:
 @stage(inputs=("splat", "klp"), params=QueryParams)
 def query(splat: Artifact, klp: Artifact, params: QueryParams) -> Output:
     from stages.language.text_encoder import encode_texts
+    from stages.perception.prompts import name_embeddings
     from stages.splatting.train import decode_features
 
     tool, g_a = klp.record["tool"], klp.record["g_a"]
@@ -174,11 +176,11 @@ def query(splat: Artifact, klp: Artifact, params: QueryParams) -> Output:
             return decode_features(latents[index], part_weights)["part"]
     decoded_s = time.perf_counter() - started
 
-    texts = [text_of(tool), text_of(g_a), *CANONICAL_NEGATIVES]
-    emb = encode_texts(texts)
+    emb = np.concatenate([name_embeddings([tool, g_a], params.text_prompts),
+                          encode_texts(list(CANONICAL_NEGATIVES))])
     other_tools = ([n for n in _kb_tool_names() if n != tool]
                    if params.object_ranking == "vocabulary" else [])
-    other_emb = encode_texts([text_of(n) for n in other_tools]) if other_tools else None
+    other_emb = name_embeddings(other_tools, params.text_prompts) if other_tools else None
     opacity = np.asarray(splat.arrays["opacity_logits"]).reshape(-1)
     above_table = means[:, 2] >= params.table_clearance_m
     try:
@@ -188,7 +190,7 @@ def query(splat: Artifact, klp: Artifact, params: QueryParams) -> Output:
     except NotLocated as exc:
         names = _kb_tool_names()
         supported = supported_tools(means, object_features, names,
-                                    encode_texts([text_of(n) for n in names]), emb[2:],
+                                    name_embeddings(names, params.text_prompts), emb[2:],
                                     opacity, params.locate(), valid=above_table)
         listed = ", ".join(f"{n} ({k} Gaussians)" for n, k in supported) or "none"
         what = f"tool {tool!r}" if exc.level == "object" else f"part {g_a!r} of {tool!r}"

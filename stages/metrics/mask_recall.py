@@ -13,7 +13,8 @@ Objects and parts smaller than MIN_GT_PX pixels in a view are not counted.
 0.1, gamma 0.4, stride 4): object-name accuracy (share of an object's feature cells whose
 nearest knowledge-base tool name is its own) and part-name accuracy (share of a part's cells
 whose part feature is nearest its own name among its tool's part names; cells without a part
-feature count as wrong), each averaged over (object or part, view).
+feature count as wrong), each averaged over (object or part, view). Names are encoded as the
+query stage does by default (phrase ensembles, stages/perception/prompts.py).
 """
 from __future__ import annotations
 
@@ -59,14 +60,15 @@ class _TeacherScorer:
         import torch
 
         from stages.language.knowledge import load_kb
-        from stages.language.text_encoder import encode_texts
         from stages.masks import MasksParams, load_builtin_encoder
+        from stages.perception.prompts import name_embeddings
 
         torch.set_num_threads(1)
         self.encoder, _ = load_builtin_encoder(MasksParams())
         self.tools = sorted(load_kb().tools)
-        self.tool_text = encode_texts([t.replace("_", " ") for t in self.tools])
-        self.encode, self.stride = encode_texts, stride
+        # names as the query stage encodes them (its default text_prompts)
+        self.tool_text = name_embeddings(self.tools)
+        self.encode, self.stride = name_embeddings, stride
         self._part_texts: dict = {}   # tool's part names -> their embeddings
 
     def _cells(self, mask: np.ndarray) -> np.ndarray:
@@ -76,7 +78,7 @@ class _TeacherScorer:
 
     def _part_text(self, parts: tuple[str, ...]) -> np.ndarray:
         if parts not in self._part_texts:
-            self._part_texts[parts] = self.encode([p.replace("_", " ") for p in parts])
+            self._part_texts[parts] = self.encode(list(parts))
         return self._part_texts[parts]
 
     def score(self, rgb, cands, object_id, part_id, names, part_names) -> dict:

@@ -262,7 +262,7 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
                    cover: bool = True, sweep: bool = True, figure_path: str | None = None,
                    sweep_png: str | None = None,
                    sets: tuple[str, ...] = ("benchmark", "heldout_scenes", "heldout_instances"),
-                   n_threads: int = 1) -> dict:
+                   text_prompts: str = "ensemble", n_threads: int = 1) -> dict:
     """Table I metrics of the 2D teacher features, ours (HSE) vs the GraspSplats baseline.
 
     For every query item and each set (benchmark: the evaluation scenes of configs/scenes/;
@@ -274,7 +274,9 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
     (IoU >= 0.5), localisation top-1 and margin of the right region over the second best, and
     (sweep) the alpha x gamma grid of MAE and P_En on "flashlight switch", with the part
     cover off: the cover puts every sub-segment on the part level, so alpha no longer changes
-    the part map and the sweep shows the select rule alone.
+    the part map and the sweep shows the select rule alone. text_prompts: how an item's part
+    name becomes its query vector ("ensemble" as the query stage does, or "canonical": the
+    item's text alone; stages/perception/prompts.py), the same for ours and the baseline.
     """
     import torch
 
@@ -288,10 +290,10 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
     encoders = [BuiltinEncoder(load_head(p)[0], crop_size=128) for p in head_paths] \
         if head_paths != ["none"] else []  # "none": only segment and cache the views
     negatives = encode_texts(list(NEGATIVES))
-    queries = encode_texts(list(QUERY_ITEMS))
+    queries = _item_queries(text_prompts)
     result: dict = {"settings": {"scenes_per_item": scenes_per_item, "views": views,
                                  "stride": stride, "alpha": alpha, "gamma": gamma,
-                                 "part_cover": cover,
+                                 "part_cover": cover, "text_prompts": text_prompts,
                                  "heads": [str(p) for p in head_paths]}, "sets": {}}
     figure_view = None
     view_cache: dict = {}
@@ -362,24 +364,37 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
                                  "mask_recall": recall_hits / max(recall_total, 1),
                                  "gt_parts": recall_total}
     if figure_path and figure_view is not None:
-        _relevance_figure(figure_view, negatives, alpha, gamma, stride, figure_path, cover)
+        _relevance_figure(figure_view, negatives, alpha, gamma, stride, figure_path, cover,
+                          text_prompts)
     sw = result["sets"][sets[0]]["items"].get("flashlight switch", {}).get("sweep")
     if sweep_png and sw:
         _sweep_figure(sw, sweep_png)
     return result
 
 
-def _relevance_figure(figure_view, negatives, alpha, gamma, stride, path, cover=True):
+def _item_queries(text_prompts: str) -> np.ndarray:
+    """Query vectors [len(QUERY_ITEMS), D] of the Table I items, in QUERY_ITEMS order."""
+    from stages.language.text_encoder import encode_texts
+    from stages.perception.prompts import name_embeddings
+
+    if text_prompts == "canonical":       # the item's own text ("spray bottle button")
+        return encode_texts(list(QUERY_ITEMS))
+    return name_embeddings([part for _, part in QUERY_ITEMS.values()], text_prompts)
+
+
+def _relevance_figure(figure_view, negatives, alpha, gamma, stride, path, cover=True,
+                      text_prompts="ensemble"):
     """Object- and part-level relevance of ours and the baseline on one drill view (Fig. 5)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from stages.language.text_encoder import encode_texts
+    from stages.perception.prompts import name_embeddings
 
     view, gt, text, enc = figure_view
-    q_obj, q_part = encode_texts(["drill", text])
+    q_obj = name_embeddings(["drill"], text_prompts)[0]
+    q_part = _item_queries(text_prompts)[list(QUERY_ITEMS).index(text)]
     ours, _ = _ours(enc, view, alpha, gamma, stride, cover)
     base = _baseline(enc, view, stride)
     panels = [("RGB", view.rgb), ("ground truth: drill button", gt.astype(float)),
@@ -528,6 +543,8 @@ if __name__ == "__main__":
     ap.add_argument("--no-sweep", action="store_true")
     ap.add_argument("--no-part-cover", action="store_true",
                     help="part level = masks with r < alpha only (select.py)")
+    ap.add_argument("--text-prompts", choices=("ensemble", "canonical"), default="ensemble",
+                    help="query vector of an item: its part name's phrase ensemble or its text")
     ap.add_argument("--out", default=None, help="markdown report")
     ap.add_argument("--json", default=None, help="raw result JSON")
     ap.add_argument("--figure", default=None, help="relevance picture PNG (drill)")
@@ -537,7 +554,8 @@ if __name__ == "__main__":
     res = evaluate_parts(head_paths=args.heads, scenes_per_item=args.scenes_per_item,
                          views=args.views, cover=not args.no_part_cover,
                          sweep=not args.no_sweep, figure_path=args.figure,
-                         sweep_png=args.sweep_png, sets=tuple(args.sets))
+                         sweep_png=args.sweep_png, sets=tuple(args.sets),
+                         text_prompts=args.text_prompts)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(res, f, indent=1)

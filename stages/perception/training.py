@@ -250,12 +250,13 @@ def level_names(names: list[str], level: str) -> list[str]:
     return [n for n in names if (n in objects) == (level == "object")]
 
 
-def retrieval_top1(emb: np.ndarray, labels: np.ndarray, names: list[str]) -> float:
-    """Top-1 of each region among the canonical texts of the classes `names`."""
-    from stages.language.text_encoder import encode_texts
-    from stages.perception.vocab import canonical_text
+def retrieval_top1(emb: np.ndarray, labels: np.ndarray, names: list[str],
+                   text_prompts: str = "canonical") -> float:
+    """Top-1 of each region among the classes `names`, each as its canonical text or its
+    phrase ensemble (stages/perception/prompts.py)."""
+    from stages.perception.prompts import name_embeddings
 
-    T = encode_texts([canonical_text(n) for n in names])
+    T = name_embeddings(names, text_prompts)
     pred = np.array(names)[np.argmax(emb @ T.T, axis=1)]
     return float((pred == labels).mean()) if len(labels) else float("nan")
 
@@ -321,7 +322,9 @@ def train_head(recipe: dict | None = None, workers: int = 2) -> dict:
 def retrieval_metrics(emb: np.ndarray, data: dict[str, np.ndarray], names: list[str],
                       prefix: str = "val") -> dict[str, float]:
     """Top-1 per variant and level of region embeddings [N,384] of a descriptor set, among
-    all class names and (``_in_level``) among the names of the region's own level."""
+    all class names and (``_in_level``) among the names of the region's own level, the names
+    as their canonical texts; ``_in_level_ensemble``: as their phrase ensembles, the query
+    stage's default."""
     metrics = {}
     for v, vname in ((VARIANT_PADDED, "padded"), (VARIANT_BOX, "box"), (VARIANT_WHOLE, "whole")):
         for level in ("object", "part"):
@@ -331,6 +334,10 @@ def retrieval_metrics(emb: np.ndarray, data: dict[str, np.ndarray], names: list[
             # among the names of its own level only, as the hierarchical query uses them
             metrics[f"{prefix}_top1_{level}_{vname}_in_level"] = round(retrieval_top1(
                 emb[sel], data["label"][sel], level_names(names, level)), 4)
+            if v == VARIANT_PADDED:   # the variant the masks stage encodes
+                metrics[f"{prefix}_top1_{level}_{vname}_in_level_ensemble"] = round(
+                    retrieval_top1(emb[sel], data["label"][sel], level_names(names, level),
+                                   "ensemble"), 4)
     return metrics
 
 
