@@ -85,6 +85,12 @@ class QueryParams:
     (stages/perception/prompts.py; text-to-part retrieval among part names on held-out scenes
     0.884 -> 0.965, docs/results/parts.md); "canonical": the name's text alone ("drill
     button"). The canonical negatives are encoded as they are."""
+    part_negatives: Literal["canonical", "siblings"] = "siblings"
+    """Negatives of the part level: "canonical" (LERF: "object", "things", ...) or "siblings":
+    those and the names of the tool's other parts in the perception vocabulary, so the part
+    level picks, as the text-to-part retrieval does (among part names), the part whose name
+    fits best. Benchmark LSR on the session-8 fields: 10/22 with either; with the ensemble
+    text prompts 10/22 (siblings) and 9/22 (canonical), docs/results/lsr.md."""
 
     def __post_init__(self) -> None:
         for name in ("threshold", "object_threshold", "min_opacity", "part_peak_fraction"):
@@ -153,7 +159,7 @@ def _kb_tool_names() -> list[str]:
 @stage(inputs=("splat", "klp"), params=QueryParams)
 def query(splat: Artifact, klp: Artifact, params: QueryParams) -> Output:
     from stages.language.text_encoder import encode_texts
-    from stages.perception.prompts import name_embeddings
+    from stages.perception.prompts import name_embeddings, sibling_parts
     from stages.splatting.train import decode_features
 
     tool, g_a = klp.record["tool"], klp.record["g_a"]
@@ -181,12 +187,15 @@ def query(splat: Artifact, klp: Artifact, params: QueryParams) -> Output:
     other_tools = ([n for n in _kb_tool_names() if n != tool]
                    if params.object_ranking == "vocabulary" else [])
     other_emb = name_embeddings(other_tools, params.text_prompts) if other_tools else None
+    siblings = sibling_parts(tool, g_a) if params.part_negatives == "siblings" else []
+    sibling_emb = name_embeddings(siblings, params.text_prompts) if siblings else None
     opacity = np.asarray(splat.arrays["opacity_logits"]).reshape(-1)
     above_table = means[:, 2] >= params.table_clearance_m
     try:
         found = locate_part(means, object_features, part_features, emb[0], emb[1],
                             emb[2:], opacity, params.locate(), valid=above_table,
-                            other_tool_embeddings=other_emb)
+                            other_tool_embeddings=other_emb,
+                            sibling_part_embeddings=sibling_emb)
     except NotLocated as exc:
         names = _kb_tool_names()
         supported = supported_tools(means, object_features, names,

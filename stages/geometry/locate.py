@@ -117,7 +117,8 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
                 negative_embeddings: np.ndarray, opacity_logits: np.ndarray | None = None,
                 params: LocateParams = LocateParams(),
                 valid: np.ndarray | None = None,
-                other_tool_embeddings: np.ndarray | None = None) -> Located:
+                other_tool_embeddings: np.ndarray | None = None,
+                sibling_part_embeddings: np.ndarray | None = None) -> Located:
     """Locate the functional part of a tool among N Gaussians.
 
     means: [N, 3] m; object_features: [N, D] decoded features; part_features: [N, D], or a
@@ -130,6 +131,9 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
     ranked by the relevance against those negatives and these names together: a region that
     scores high for any query (its features merely unlike "object", "stuff", ...) no longer
     wins over the one that prefers this tool's name to every other tool's.
+    sibling_part_embeddings: [S, D] names of the tool's other parts, or None: negatives of
+    the part level next to the canonical ones, so a Gaussian nearer another part's name
+    than g_a's scores below 0.5.
     Raises NotLocated when a level has no cluster.
     """
     means = np.asarray(means, dtype=np.float64)
@@ -159,8 +163,10 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
 
     tool_part_features = (part_features(object_index) if callable(part_features)
                           else part_features[object_index])
-    part_cos = cosines(tool_part_features,
-                       np.vstack([np.asarray(part_embedding)[None, :], negative_embeddings]))
+    part_texts = [np.asarray(part_embedding)[None, :], negative_embeddings]
+    if sibling_part_embeddings is not None and len(sibling_part_embeddings):
+        part_texts.append(np.asarray(sibling_part_embeddings))
+    part_cos = cosines(tool_part_features, np.vstack(part_texts))
     part_raw = relevance_of_cosines(
         neighbourhood_mean(means[object_index], part_cos, p.part_neighbours),
         p.part_temperature or p.temperature)

@@ -38,3 +38,12 @@ def name_embeddings(names: list[str], mode: TextPrompts = "ensemble",
         rows.append(mean / max(np.linalg.norm(mean), 1e-12))
         start += len(group)
     return np.asarray(rows, dtype=np.float32)
+
+
+def sibling_parts(tool: str, part: str) -> list[str]:
+    """The vocabulary's other part names of `tool` (`drill`, `drill_button` -> drill_body,
+    drill_handle), sorted."""
+    from stages.perception.vocab import OBJECT_PHRASES, PART_PHRASES, object_of
+
+    objects = list(OBJECT_PHRASES)
+    return sorted(n for n in PART_PHRASES if n != part and object_of(n, objects) == tool)

@@ -224,3 +224,27 @@ def test_a_saturated_part_softmax_keeps_the_whole_tool_and_the_part_temperature_
     on_button = lambda f: float(np.mean(s["part"][f.part_index] == "drill_button"))  # noqa: E731
     assert on_button(saturated) < 0.5 < 0.9 < on_button(graded)
     np.testing.assert_array_equal(graded.object_index, saturated.object_index)  # object level as is
+
+
+def test_sibling_part_names_keep_the_part_cluster_off_a_part_that_fits_them_better(scene):
+    """Body features that lean toward the trigger's name but fit the body's name better: the
+    canonical negatives alone let the body into the part set (and p1 onto it); with the
+    tool's other part names as negatives the part level keeps only the trigger."""
+    emb = scene["emb"]
+    rng = np.random.default_rng(5)
+    body = scene["part"] == "drill_body"
+    part_feat = scene["part_feat"].copy()
+    lean = _unit(0.75 * emb["drill_button"] + 0.9 * emb["drill_body"])
+    part_feat[body] = _unit(lean + 0.3 * rng.normal(size=(int(body.sum()), D)) / np.sqrt(D))
+    args = (scene["means"], scene["obj_feat"], part_feat, emb["drill"], emb["drill_button"],
+            scene["negatives"])
+    trigger = scene["means"][scene["part"] == "drill_button"]
+
+    def on_trigger(found):
+        return float(np.mean(scene["part"][found.part_index] == "drill_button"))
+
+    canonical = locate_part(*args)
+    with_siblings = locate_part(*args, sibling_part_embeddings=emb["drill_body"][None, :])
+    assert on_trigger(canonical) < 0.5
+    assert on_trigger(with_siblings) > 0.95
+    assert np.min(np.linalg.norm(trigger - with_siblings.p1, axis=1)) < 0.005

@@ -41,3 +41,12 @@ def test_empty_and_unknown_mode():
     assert name_embeddings([], "ensemble").shape == (0, 384)
     with pytest.raises(ValueError, match="text prompts"):
         name_embeddings(["drill"], "clip80")
+
+
+def test_sibling_parts_are_the_tools_other_parts_only():
+    from stages.perception.prompts import sibling_parts
+
+    assert sibling_parts("drill", "drill_button") == ["drill_body", "drill_handle"]
+    # the longest object prefix decides: the spray bottle's parts are not the bottle's
+    assert sibling_parts("bottle", "bottle_head") == ["bottle_body"]
+    assert "bottle_head" not in sibling_parts("spray_bottle", "spray_bottle_button")
