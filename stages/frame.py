@@ -2,7 +2,8 @@
 
 The (kappa, tau) row of the paper's table picks the rules for z and y (stages/geometry/
 local_frame.py); g_t and g_r pick the hand's measured three-point template (stages.hand);
-p2 and p3 follow from p1, the frame and the template (stages/geometry/keypoints.py).
+p2 and p3 follow from p1, the frame and the template (stages/geometry/keypoints.py), the
+template turned about p1 where that keeps them out of the tool (stages/geometry/clearance.py).
 Everything is in the table frame (z up, gravity -z).
 """
 from __future__ import annotations
@@ -15,7 +16,8 @@ from typing import Literal
 import numpy as np
 
 from pipeline.api import Artifact, Output, StageInputError, stage
-from stages.geometry.keypoints import HandTemplate, template_keypoints
+from stages.geometry.clearance import clear_template
+from stages.geometry.keypoints import HandTemplate
 from stages.geometry.local_frame import FRAME_RULES, FrameFitParams, local_frame, normal_frame
 from stages.geometry.picture import localisation_png
 
@@ -48,6 +50,13 @@ class FrameParams:
     """Point sets are subsampled to at most this many points before fitting."""
     seed: int = 0
     """RANSAC seed."""
+    template_max_tilt_deg: float = 15.0
+    """Largest turn of the hand template about the frame's x axis through p1 that keeps p2
+    and p3 out of the tool (stages/geometry/clearance.py), degrees; 0 = the template as the
+    frame places it. The turn tilts z and y by the same angle (LSR allows 25 deg)."""
+    template_clearance_m: float = 0.002
+    """p2 or p3 deeper than this inside the tool (the local convex hull of its Gaussians
+    within 5 cm) counts as inside, metres."""
 
     def fit(self) -> FrameFitParams:
         """The fitting settings: every FrameFitParams field, taken from this section."""
@@ -95,7 +104,10 @@ def frame(query: Artifact, klp: Artifact, params: FrameParams) -> Output:
                            object_points.mean(axis=0))
         z_rule, y_rule = "gaussian_normal", "table_x"
     template, raw = hand_template_for(klp.record["g_t"], klp.record["g_r"])
-    p2, p3 = template_keypoints(p1, rot, template)
+    # a fixed template can put the little finger or the palm heel inside a tapered part
+    cleared = clear_template(p1, rot, template, object_points, params.template_max_tilt_deg,
+                             clearance_m=params.template_clearance_m)
+    rot, p2, p3 = cleared["rot"], cleared["p2"], cleared["p3"]
     record = {
         "kappa": kappa, "tau": tau, "rule": params.rule, "z_rule": z_rule, "y_rule": y_rule,
         "R": rot.tolist(), "p1": p1.tolist(), "p2": p2.tolist(), "p3": p3.tolist(),
@@ -105,6 +117,8 @@ def frame(query: Artifact, klp: Artifact, params: FrameParams) -> Output:
                      "source": raw.get("source", "stages.hand")},
         "g_t": klp.record["g_t"], "g_r": klp.record["g_r"],
         "fit": notes,
+        "template_tilt_deg": cleared["tilt_deg"],
+        "template_depth_m": {"before": cleared["depth_before_m"], "after": cleared["depth_m"]},
     }
     title = f"{klp.record.get('tool', '')}: {kappa} / {tau} ({z_rule}, {y_rule})"
     picture = localisation_png(object_points, part_points, p1, p2, p3, rot, title)

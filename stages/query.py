@@ -75,6 +75,10 @@ class QueryParams:
     """> 0: p1 is the peak of the part relevance (weighted centroid of this fraction of the
     tool's most relevant Gaussians, snapped to one of them), the part cluster the one holding
     it; 0: p1 is the centroid of the most confident part cluster (published rule)."""
+    p1_surface_m: float = 0.003
+    """p1 snaps to the nearest part Gaussian within this distance of the part cluster's convex
+    hull (its outer surface; the field also has Gaussians inside solid parts), metres; 0: the
+    nearest part Gaussian of all (published)."""
     table_clearance_m: float = 0.005
     """Gaussians lower than this above the table plane (table frame z = 0) are the table or
     below it and never part of a tool, metres. Table Gaussians next to a tool take on its
@@ -102,6 +106,8 @@ class QueryParams:
             raise ValueError(f"query.part_temperature must be >= 0, got {self.part_temperature}")
         if self.part_neighbours < 1:
             raise ValueError(f"query.part_neighbours must be >= 1, got {self.part_neighbours}")
+        if self.p1_surface_m < 0:
+            raise ValueError(f"query.p1_surface_m must be >= 0, got {self.p1_surface_m}")
         if self.verify_top_k < 0:
             raise ValueError(f"query.verify_top_k must be >= 0, got {self.verify_top_k}")
 
@@ -113,7 +119,8 @@ class QueryParams:
                             cluster_score=self.cluster_score, verify_top_k=self.verify_top_k,
                             part_neighbours=self.part_neighbours,
                             part_temperature=self.part_temperature,
-                            part_peak_fraction=self.part_peak_fraction)
+                            part_peak_fraction=self.part_peak_fraction,
+                            p1_surface_m=self.p1_surface_m)
 
 
 def _decoder_weights(splat: Artifact) -> dict[str, np.ndarray]:

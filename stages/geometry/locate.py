@@ -2,7 +2,8 @@
 
     tool relevance >= object_threshold -> DBSCAN -> most confident cluster = the tool
     part relevance inside the tool, min-max normalised -> >= part_threshold -> DBSCAN
-    -> most confident cluster = the part; p1 = its centroid snapped to the part's nearest Gaussian
+    -> most confident cluster = the part; p1 = its centroid snapped to the part's nearest
+    Gaussian on the part's outer surface (within p1_surface_m of the part's convex hull)
 """
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from dataclasses import dataclass
 from typing import Callable, Union
 
 import numpy as np
+from scipy.spatial import ConvexHull, QhullError
 
 from stages.geometry.clustering import ClusterScore, clusters_by_confidence, snap_to_nearest
 from stages.geometry.relevance import (cosines, minmax_normalise, relevance,
@@ -37,6 +39,10 @@ class LocateParams:
     part_peak_fraction: > 0: p1 is the relevance peak (the weighted centroid of this fraction
         of the tool's Gaussians with the highest part relevance, snapped to one of them) and
         the part cluster the one holding it; 0: p1 is the top cluster's centroid (published).
+    p1_surface_m: the centroid snaps to the nearest of the part cluster's Gaussians lying within
+        this distance (metres) of the cluster's convex hull, i.e. on its outer surface: a
+        field has Gaussians inside a solid part too, and the nearest Gaussian to a bottle
+        body's centroid is often one of them (1.4 cm deep). 0: the nearest Gaussian of all.
     """
 
     temperature: float = 0.5
@@ -52,6 +58,23 @@ class LocateParams:
     part_neighbours: int = 1
     part_temperature: float = 0.0
     part_peak_fraction: float = 0.0
+    p1_surface_m: float = 0.003
+
+
+def surface_index(points: np.ndarray, surface_m: float) -> np.ndarray:
+    """Indices of the points [M, 3] within surface_m (m) of their own convex hull: the outer
+    shell of a cluster. All of them when the hull is degenerate (flat, < 5 points) or
+    surface_m <= 0."""
+    points = np.asarray(points, dtype=np.float64)
+    everything = np.arange(len(points))
+    if surface_m <= 0 or len(points) < 5:
+        return everything
+    try:
+        hull = ConvexHull(points)
+    except QhullError:
+        return everything
+    depth = -(points @ hull.equations[:, :3].T + hull.equations[:, 3]).max(axis=1)
+    return np.flatnonzero(depth <= surface_m)
 
 
 def neighbourhood_mean(points: np.ndarray, values: np.ndarray, k: int) -> np.ndarray:
@@ -195,9 +218,11 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
         part_index = np.sort(object_index[inside[chosen.index]])
     else:
         part_index = np.sort(object_index[inside[chosen.index]])
-        # the centroid of a curved part lies inside it: snap to the part's nearest Gaussian
-        p1, k = snap_to_nearest(chosen.centroid, means[part_index])
-        p1_index = int(part_index[k])
+        # the centroid of a curved part lies inside it: snap to the part's nearest Gaussian on
+        # the part's outer surface
+        shell = part_index[surface_index(means[part_index], p.p1_surface_m)]
+        p1, k = snap_to_nearest(chosen.centroid, means[shell])
+        p1_index = int(shell[k])
     return Located(p1=p1, p1_index=p1_index, object_index=object_index,
                    part_index=part_index, object_relevance=obj_rel, part_relevance=part_rel,
                    object_confidence=clusters[0].confidence,

@@ -327,9 +327,11 @@ def relevance_picture(capture_arrays, capture_record: dict, sfm_arrays, masks_ar
 
 # --------------------------------------------------------------------------- CLI
 
-def latest_run(store_root: str, scene: str) -> dict:
+def latest_run(store_root: str, scene: str, features: str | None = "hse") -> dict:
     """The newest run record of scene under store_root/runs/ that has a splat stage
-    (ordered by started_ns, then file name for records without it)."""
+    (ordered by started_ns, then file name for records without it) and, unless features is
+    None, whose masks stage ran with that ``masks.features`` (an ablation's run, e.g. the
+    baseline features of `blada eval lsr`, is otherwise often the newest)."""
     import json
     from pathlib import Path
 
@@ -340,12 +342,17 @@ def latest_run(store_root: str, scene: str) -> dict:
         except (OSError, ValueError):
             continue
         stages = rec.get("stages") or {}
+        ran_with = ((rec.get("config") or {}).get("masks") or {}).get("features", "hse")
+        if features is not None and ran_with != features:
+            continue
         if rec.get("scene") == scene and all(s in stages and stages[s].get("key")
                                             for s in ("capture", "sfm", "masks", "splat")):
             rows.append((rec.get("started_ns", 0), path.name, rec))
     if not rows:
-        raise FileNotFoundError(f"field_relevance: no run of scene {scene!r} with a splat stage "
-                                f"in {store_root}/runs; run `blada run --scene {scene}` first")
+        which = f" and masks.features={features}" if features is not None else ""
+        raise FileNotFoundError(f"field_relevance: no run of scene {scene!r} with a splat stage"
+                                f"{which} in {store_root}/runs; run `blada run --scene {scene}` "
+                                f"first")
     return max(rows, key=lambda r: (r[0], r[1]))[2]
 
 
@@ -364,6 +371,8 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--json", default=None, help="write the result JSON here")
     ap.add_argument("--picture", default=None, help="write the relevance picture PNG here")
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--features", default="hse", choices=("hse", "baseline", "any"),
+                    help="use the newest run whose masks stage had these features (default hse)")
     args = ap.parse_args(argv)
 
     import torch
@@ -371,7 +380,7 @@ def main(argv: list[str] | None = None) -> dict:
     from pipeline.store import Store
 
     torch.set_num_threads(args.threads)
-    run = latest_run(args.store, args.scene)
+    run = latest_run(args.store, args.scene, None if args.features == "any" else args.features)
     store = Store(args.store)
     art = {s: store.load(s, run["stages"][s]["key"]) for s in ("capture", "sfm", "masks", "splat")}
     background = float(((run.get("config") or {}).get("splat") or {}).get("background", 0.0))

@@ -248,3 +248,32 @@ def test_sibling_part_names_keep_the_part_cluster_off_a_part_that_fits_them_bett
     assert on_trigger(canonical) < 0.5
     assert on_trigger(with_siblings) > 0.95
     assert np.min(np.linalg.norm(trigger - with_siblings.p1, axis=1)) < 0.005
+
+
+def test_p1_snaps_to_the_parts_outer_surface_not_a_gaussian_inside_it():
+    """A solid part (a field has Gaussians inside it too): its centroid's nearest Gaussian is
+    an interior one; the snap takes the nearest one on the part's convex hull instead."""
+    from dataclasses import replace
+
+    from stages.geometry.locate import LocateParams, surface_index
+
+    rng = np.random.default_rng(3)
+    a = rng.uniform(0, 2 * np.pi, 3000)
+    shell = np.column_stack([0.03 * np.cos(a), 0.03 * np.sin(a), rng.uniform(0, 0.1, 3000)])
+    core = np.column_stack([rng.normal(0, 0.004, (300, 2)), rng.uniform(0, 0.1, 300)])
+    pts = np.vstack([shell, core])
+    on = surface_index(pts, 0.003)
+    assert np.isin(np.arange(3000), on).mean() > 0.99            # the shell is
+    mid_core = 3000 + np.flatnonzero((core[:, 2] > 0.01) & (core[:, 2] < 0.09))
+    assert not np.isin(mid_core, on).any()          # no core point off the end caps is on it
+    # the whole point set is one tool whose part is everything: p1 lands on the shell
+    feats = np.tile(_unit(np.ones(D)).astype(np.float32), (len(pts), 1))
+    neg = _unit(rng.normal(size=(4, D))).astype(np.float32)
+    text = feats[0] + 0.0
+    base = LocateParams(temperature=0.5, object_threshold=0.0, part_threshold=0.0,
+                        part_eps_m=0.05, object_eps_m=0.05, verify_top_k=0)
+    near = locate_part(pts, feats, feats, text, text, neg, params=replace(base, p1_surface_m=0.0))
+    surf = locate_part(pts, feats, feats, text, text, neg, params=base)
+    radius = lambda p: float(np.hypot(p[0], p[1]))   # noqa: E731
+    assert radius(near.p1) < 0.015                   # an interior Gaussian (published snap)
+    assert abs(radius(surf.p1) - 0.03) < 1e-6       # on the surface

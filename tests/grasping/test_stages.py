@@ -48,9 +48,17 @@ def test_frame_stage_places_p2_p3_with_the_measured_template(query_artifact):
 
 def test_frame_stage_ablation_uses_the_gaussian_normal(query_artifact):
     art, _ = query_artifact
-    out = frame(art, _artifact("klp", {}, KLP), FrameParams(rule="gaussian_normal"))
+    out = frame(art, _artifact("klp", {}, KLP),
+                FrameParams(rule="gaussian_normal", template_max_tilt_deg=0))
     assert out.record["z_rule"] == "gaussian_normal"
     assert abs(abs(out.arrays["R"][2, 2]) - 1.0) < 1e-9       # the Gaussian's short axis is z
+    # with the clearance turn (default) the frame tilts only where the template went inside
+    turned = frame(art, _artifact("klp", {}, KLP), FrameParams(rule="gaussian_normal"))
+    depth = turned.record["template_depth_m"]
+    if turned.record["template_tilt_deg"]:
+        assert depth["before"] > 0.002 >= depth["after"]
+    else:
+        np.testing.assert_allclose(turned.arrays["R"], out.arrays["R"])
 
 
 def test_frame_stage_refuses_an_unknown_row(query_artifact):

@@ -171,10 +171,14 @@ def test_latest_run_takes_the_newest_complete_record_of_the_scene(tmp_path):
     rows = [("a.json", {"scene": "drill", "started_ns": 2, "stages": full, "run_id": "old"}),
             ("b.json", {"scene": "drill", "started_ns": 3, "stages": {**full, "splat": {}}}),
             ("c.json", {"scene": "mug", "started_ns": 9, "stages": full}),
-            ("d.json", {"scene": "drill", "started_ns": 5, "stages": full, "run_id": "new"})]
+            ("d.json", {"scene": "drill", "started_ns": 5, "stages": full, "run_id": "new"}),
+            ("e.json", {"scene": "drill", "started_ns": 7, "stages": full, "run_id": "ablation",
+                        "config": {"masks": {"features": "baseline"}}})]
     for name, rec in rows:
         (runs / name).write_text(json.dumps(rec))
-    assert fr.latest_run(str(tmp_path), "drill")["run_id"] == "new"
+    assert fr.latest_run(str(tmp_path), "drill")["run_id"] == "new"   # not the newer ablation
+    assert fr.latest_run(str(tmp_path), "drill", "baseline")["run_id"] == "ablation"
+    assert fr.latest_run(str(tmp_path), "drill", None)["run_id"] == "ablation"
     with pytest.raises(FileNotFoundError, match="no run of scene 'hammer'"):
         fr.latest_run(str(tmp_path), "hammer")
 

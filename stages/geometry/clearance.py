@@ -1,0 +1,71 @@
+"""Keep the hand template out of the tool: penetration estimates from the tool's Gaussians.
+
+The template's p2 (little-finger point) and p3 (palm heel) come from fixed edge lengths, so on
+a tapered or bulging part they can land inside the tool (a standing spray bottle's little-
+finger point ~1 cm deep). ``clear_template`` turns the template about p1's local x axis (the
+normal of the template's plane, so p1 stays and the triangle keeps its shape) by the smallest
+angle that brings both points out.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from stages.geometry.keypoints import HandTemplate, template_keypoints
+
+
+def local_hull_depth(points: np.ndarray, query: np.ndarray, radius_m: float = 0.05,
+                     min_points: int = 20) -> float:
+    """Depth (m) of query [3] inside the convex hull of the tool points [N, 3] within
+    radius_m of it, 0 outside or where fewer than min_points are near. Local, so an L-shaped
+    tool's crook does not count as solid the way its global hull would."""
+    points = np.asarray(points, dtype=np.float64)
+    query = np.asarray(query, dtype=np.float64)
+    near = points[np.linalg.norm(points - query, axis=1) < radius_m]
+    if len(near) < min_points:
+        return 0.0
+    try:
+        hull = ConvexHull(near)
+    except QhullError:                      # flat or degenerate neighbourhood: no solid
+        return 0.0
+    signed = hull.equations @ np.append(query, 1.0)     # <= 0 inside every face
+    return float(-signed.max()) if np.all(signed <= 0.0) else 0.0
+
+
+def _about_x(angle_rad: float) -> np.ndarray:
+    c, s = np.cos(angle_rad), np.sin(angle_rad)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def clear_template(p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
+                   tool_points: np.ndarray, max_tilt_deg: float = 15.0, step_deg: float = 5.0,
+                   clearance_m: float = 0.002, radius_m: float = 0.05) -> dict:
+    """The frame turned about its own x axis through p1 by the smallest multiple of step_deg
+    (up to max_tilt_deg, either sign) whose p2 and p3 lie at most clearance_m inside the tool;
+    unturned when none does or when max_tilt_deg is 0.
+
+    p1 [3] m; rot [3, 3] columns x y z; tool_points [N, 3] m. Returns {"rot", "p2", "p3",
+    "tilt_deg", "depth_m" (deepest of p2, p3 after), "depth_before_m"}.
+    """
+    p1 = np.asarray(p1, dtype=np.float64)
+    rot = np.asarray(rot, dtype=np.float64)
+
+    def placed(angle_deg: float):
+        turned = rot @ _about_x(np.radians(angle_deg))
+        p2, p3 = template_keypoints(p1, turned, template)
+        depth = max(local_hull_depth(tool_points, p2, radius_m),
+                    local_hull_depth(tool_points, p3, radius_m))
+        return turned, p2, p3, depth
+
+    turned, p2, p3, before = placed(0.0)
+    out = {"rot": turned, "p2": p2, "p3": p3, "tilt_deg": 0.0, "depth_m": before,
+           "depth_before_m": before}
+    if before <= clearance_m or max_tilt_deg <= 0 or step_deg <= 0:
+        return out
+    for k in range(1, int(max_tilt_deg // step_deg) + 1):
+        for angle in (k * step_deg, -k * step_deg):
+            turned, p2, p3, depth = placed(angle)
+            if depth <= clearance_m:
+                return {"rot": turned, "p2": p2, "p3": p3, "tilt_deg": float(angle),
+                        "depth_m": depth, "depth_before_m": before}
+    return out

@@ -1,0 +1,54 @@
+"""Template clearance: penetration from a tool's points, and the turn that clears p2 and p3."""
+import numpy as np
+
+from stages.geometry.clearance import clear_template, local_hull_depth
+from stages.geometry.keypoints import HandTemplate, template_keypoints
+
+
+def _cone(n=4000, seed=0):
+    """Surface points of a standing truncated cone (radius 4 cm at z = 0 to 2 cm at 0.2 m)."""
+    rng = np.random.default_rng(seed)
+    z = rng.uniform(0.0, 0.2, n)
+    r = 0.04 - 0.1 * z
+    a = rng.uniform(0, 2 * np.pi, n)
+    return np.column_stack([r * np.cos(a), r * np.sin(a), z])
+
+
+def test_depth_inside_and_outside_a_solid():
+    pts = _cone()
+    assert local_hull_depth(pts, np.array([0.0, 0.0, 0.1])) > 0.025   # on the axis
+    assert 0.005 < local_hull_depth(pts, np.array([0.02, 0.0, 0.1])) < 0.015  # r = 3 cm there
+    assert local_hull_depth(pts, np.array([0.05, 0.0, 0.1])) == 0.0
+    assert local_hull_depth(pts[:10], np.array([0.0, 0.0, 0.1])) == 0.0   # too few points
+
+
+def test_turn_brings_the_little_finger_point_out_of_a_tapered_part():
+    pts = _cone()
+    # hold from the side at mid-height: z radial inward, y up the axis; A1 just over 90 deg
+    # puts the little finger point below p1 and a little inward, where the cone is wider
+    p1 = np.array([-0.03, 0.0, 0.10])
+    z, y = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
+    rot = np.column_stack([np.cross(y, z), y, z])
+    tmpl = HandTemplate.from_sides(0.08, 0.10, 0.1334)    # A1 ~ 95 deg
+    p2, _ = template_keypoints(p1, rot, tmpl)
+    assert local_hull_depth(pts, p2) > 0.004
+    out = clear_template(p1, rot, tmpl, pts, max_tilt_deg=20)
+    assert out["depth_before_m"] > 0.004 and out["depth_m"] <= 0.002
+    assert out["tilt_deg"] != 0 and abs(out["tilt_deg"]) <= 20
+    assert np.allclose(out["rot"][:, 0], rot[:, 0])      # turned about x: p1 and x stay
+    assert np.allclose(out["rot"].T @ out["rot"], np.eye(3), atol=1e-9)
+    p2t, p3t = template_keypoints(p1, out["rot"], tmpl)
+    assert np.allclose(p2t, out["p2"]) and np.allclose(p3t, out["p3"])
+    off = clear_template(p1, rot, tmpl, pts, max_tilt_deg=0)
+    assert off["tilt_deg"] == 0 and np.allclose(off["rot"], rot)
+
+
+def test_a_template_already_outside_is_left_alone():
+    pts = _cone()
+    p1 = np.array([-0.03, 0.0, 0.10])
+    z, y = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
+    rot = np.column_stack([np.cross(y, z), y, z])
+    tmpl = HandTemplate.from_sides(0.08, 0.10, 0.0644)    # A1 ~ 40 deg: p2 behind p1
+    out = clear_template(p1, rot, tmpl, pts)
+    assert out["tilt_deg"] == 0 and out["depth_before_m"] == 0.0
+    assert np.allclose(out["rot"], rot)
