@@ -143,13 +143,15 @@ def _metric_command(name: str, module: str, func: str) -> click.Command:
     @click.option("--scenes", default=None, help="Comma-separated scenes (default: all).")
     @click.option("--quick", is_flag=True, help="Reduced benchmark (CI).")
     @click.option("--store", "store_path", default=None, envvar="BLADA_HOME")
+    @click.option("--set", "overrides", multiple=True, metavar="STAGE.KEY=VALUE",
+                  help="Config override for every run (lsr, fsr), e.g. query.text_prompts=canonical.")
     @guarded
-    def command(as_json, scenes, quick, store_path):
+    def command(as_json, scenes, quick, store_path, overrides):
         import importlib
 
         fn = getattr(importlib.import_module(module), func)
         result = fn(scenes=scenes.split(",") if scenes else None, quick=quick,
-                    store_path=store_path)
+                    store_path=store_path, overrides=tuple(overrides))
         if as_json:
             emit_json(result)
         else:

@@ -73,9 +73,11 @@ def _say(text: str) -> None:
 
 
 # ------------------------------------------------------------------------------- metrics
-def eval_lsr(store: Store, scenes, quick: bool) -> dict:
+def eval_lsr(store: Store, scenes, quick: bool, overrides: tuple[str, ...] = ()) -> dict:
+    """LSR of every Table II variant; overrides (`--set STAGE.KEY=VALUE`) apply to all of them,
+    before each variant's own."""
     ev = _evaluation()
-    base = QUICK if quick else ()
+    base = (QUICK if quick else ()) + tuple(overrides)
     out = {}
     for variant, extra in ev.lsr_variants().items():
         runs, rows = [], []
@@ -105,10 +107,11 @@ def eval_lsr(store: Store, scenes, quick: bool) -> dict:
     return out
 
 
-def eval_fsr(store: Store, scenes, quick: bool, trials: int | None = None) -> dict:
+def eval_fsr(store: Store, scenes, quick: bool, trials: int | None = None,
+             overrides: tuple[str, ...] = ()) -> dict:
     ev = _evaluation()
     trials = trials or (3 if quick else 10)
-    base = QUICK if quick else ()
+    base = (QUICK if quick else ()) + tuple(overrides)
     rows = []
     for scene, task in benchmark_tasks(scenes):
         _say(f"eval fsr {scene}: {task.get('instruction')}")
@@ -181,22 +184,27 @@ def _store(store_path) -> Store:
     return Store(Path(store_path) if store_path else default_root())
 
 
-def lsr_cli(scenes=None, quick=False, store_path=None) -> dict:
-    result = eval_lsr(_store(store_path), scenes, quick)
+def lsr_cli(scenes=None, quick=False, store_path=None, overrides=()) -> dict:
+    result = eval_lsr(_store(store_path), scenes, quick, tuple(overrides))
     result["lines"] = [f"{v:22s} mean LSR {t.get('mean_over_all_tasks', 0):.3f}  "
                        f"({t.get('n_tasks', 0)} tasks)" for v, t in result.items()
                        if isinstance(t, dict)]
     return result
 
 
-def fsr_cli(scenes=None, quick=False, store_path=None) -> dict:
-    result = eval_fsr(_store(store_path), scenes, quick)
+def fsr_cli(scenes=None, quick=False, store_path=None, overrides=()) -> dict:
+    result = eval_fsr(_store(store_path), scenes, quick, overrides=tuple(overrides))
     result["lines"] = [f"{r['scene']:12s} {r['tool']:12s} {r['kappa']:6s} FSR {r['fsr']:.2f}"
                        + (f"  ({r['error']})" if r.get("error") else "") for r in result["rows"]]
     return result
 
 
-def parts_cli(scenes=None, quick=False, store_path=None) -> dict:
+def parts_cli(scenes=None, quick=False, store_path=None, overrides=()) -> dict:
+    if overrides:
+        import click
+
+        raise click.UsageError("eval parts: --set does not apply (the 2D Table I metrics run "
+                               "no pipeline stage); use python -m stages.metrics.parts")
     result = _evaluation().parts(quick)
     result["lines"] = [
         f"{split:18s} {item:20s} P_En ours {d['ours']['P_En']:.3f} base {d['baseline']['P_En']:.3f}"

@@ -1,0 +1,29 @@
+"""`blada eval lsr|fsr --set`: the overrides reach every run; `eval parts` refuses them."""
+from click.testing import CliRunner
+
+import pipeline.evaluation as evaluation
+from pipeline.cli import main
+
+
+class _Run:
+    error = "stopped here"   # no artifacts: the table only counts the failed runs
+    records: dict = {}
+    stages: dict = {}
+
+
+def test_lsr_overrides_are_passed_before_each_variants_own(monkeypatch):
+    seen = []
+    monkeypatch.setattr(evaluation, "benchmark_tasks",
+                        lambda scenes: [("drill", {"tool": "drill", "kappa": "press"})])
+    monkeypatch.setattr(evaluation, "run_task",
+                        lambda store, scene, task, overrides, until, *a: seen.append(overrides) or _Run())
+    out = evaluation.eval_lsr(None, None, False, ("query.text_prompts=canonical",))
+    assert set(out) == set(evaluation._evaluation().lsr_variants())
+    assert all(o[0] == "query.text_prompts=canonical" for o in seen)
+    assert ("query.text_prompts=canonical", "masks.features=baseline") in seen
+
+
+def test_eval_parts_refuses_set_with_a_usage_error():
+    res = CliRunner().invoke(main, ["eval", "parts", "--set", "query.threshold=0.5"])
+    assert res.exit_code == 2
+    assert "--set does not apply" in res.output
