@@ -50,6 +50,9 @@ class FrameParams:
     """Point sets are subsampled to at most this many points before fitting."""
     seed: int = 0
     """RANSAC seed."""
+    hold_from_behind: bool = True
+    """Hold of a standing part: p1 moves round the part to the side away from the tool's bulk
+    (the palm behind a drill's grip) before the radial z; False: radial at the queried p1."""
     template_max_tilt_deg: float = 15.0
     """Largest turn of the hand template about the frame's x axis through p1 that keeps p2
     and p3 out of the tool (stages/geometry/clearance.py), degrees; 0 = the template as the

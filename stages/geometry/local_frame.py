@@ -10,7 +10,9 @@ the tool (z points from p1 into the tool) and results are deterministic:
 | hold, rod      | gravity (-table z), p1 moved to the | rod axis (line fit of the part);      |
 |                | part's top above it; radial if the  | upward if the rod stands              |
 |                | rod stands (axis < 45 deg from up)  |                                       |
-| hold, handle   | radial, from p1 to the handle axis  | handle axis (cylinder fit of the part)|
+| hold, handle   | radial, from p1 to the handle axis; | handle axis (cylinder fit of the part)|
+|                | a standing handle first moves p1 to |                                       |
+|                | its back, away from the tool's bulk |                                       |
 | hold, knob     | surface normal at p1, inward        | tangential: major in-plane part axis  |
 | hold, surface  | surface normal at p1, inward        | major in-plane axis of the part       |
 | press, handle  | tool forward axis: upright tool: the| handle axis: major axis of the grip   |
@@ -78,6 +80,10 @@ class FrameFitParams:
     max_fit_points: the tool and part point sets are subsampled to at most this many points
         (with the seed) before fitting, to bound the time.
     seed: RANSAC seed (fits are deterministic for a fixed seed).
+    hold_from_behind: hold of a standing part (rod or handle): p1 moves round the part to the
+        side facing away from the tool's bulk (the horizontal offset of the tool's centroid
+        from the part's axis: a drill's body, a sprayer's head), so the palm comes from behind
+        the grip as a hand holds a drill; False: radial at the queried p1 (any side).
     """
 
     neighbourhood_m: float = 0.04
@@ -90,6 +96,14 @@ class FrameFitParams:
     min_cylinder_inliers: float = 0.4
     max_fit_points: int = 4000
     seed: int = 0
+    hold_from_behind: bool = True
+
+
+BEHIND_MIN_OFFSET_M = 0.02
+"""Below this horizontal offset of the tool's centroid from the part's axis the tool has no
+clear 'behind' and the queried p1 keeps its side: a bottle's or a sprayer's body is nearly
+the whole tool (3-5 mm on the benchmark fields, too little to say which side is the back);
+the upright drill's body sits 4.6 cm in front of its grip."""
 
 
 @dataclass(frozen=True)
@@ -197,6 +211,30 @@ def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, radius_m: flo
     return candidates[int(np.argmax(candidates @ up))].copy()
 
 
+def _behind(part_points: np.ndarray, p1: np.ndarray, axis: np.ndarray, centre: np.ndarray,
+            c_obj: np.ndarray, band_m: float) -> np.ndarray:
+    """The part point [3] whose direction from the part's axis (through centre) points most
+    nearly away from the tool's centroid c_obj, among the part points within band_m of p1
+    along the axis and within twice their median distance of it (points of a neighbouring
+    part that leaked into the set lie farther out); p1 when the centroid sits on the axis
+    (BEHIND_MIN_OFFSET_M) or no point is near."""
+    bulk = _project_out(c_obj - centre, axis)
+    if np.linalg.norm(bulk) < BEHIND_MIN_OFFSET_M:
+        return p1
+    near = part_points[np.abs((part_points - p1) @ axis) <= band_m]
+    if not len(near):
+        return p1
+    radial = near - centre
+    radial = radial - np.outer(radial @ axis, axis)
+    dist = np.linalg.norm(radial, axis=1)
+    keep = (dist <= 2.0 * np.median(dist)) & (dist > 1e-6)
+    if not keep.any():
+        return p1
+    near, radial, dist = near[keep], radial[keep], dist[keep]
+    facing = -(radial @ unit(bulk)) / dist          # cos of the angle to "behind"
+    return near[int(np.argmax(facing))].copy()
+
+
 def _subsample(points: np.ndarray, limit: int, seed: int) -> np.ndarray:
     if len(points) <= limit:
         return points
@@ -242,6 +280,8 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
         rod = _rod_axis(part_points, p)
         if abs(rod @ up) > STANDING_ROD_COS:      # a standing rod: from the side, into its axis
             z_rule = "radial_standing"
+            if kappa == "hold" and params.hold_from_behind:
+                p1 = _behind(part_points, p1, rod, c_part, c_obj, params.neighbourhood_m / 2)
             radial = _project_out(p1 - c_part, rod)
             z = -unit(radial) if np.linalg.norm(radial) > 1e-4 else unit(_project_out(-up, rod))
         else:
@@ -252,6 +292,8 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
     elif z_rule in ("radial", "radial_tool"):
         source = part_points if z_rule == "radial" else local
         axis, centre, radius = _handle_fit(source, p, notes)
+        if (kappa == "hold" and params.hold_from_behind and abs(axis @ up) > STANDING_ROD_COS):
+            p1 = _behind(part_points, p1, axis, centre, c_obj, params.neighbourhood_m / 2)
         radial = _project_out(p1 - centre, axis)
         if np.linalg.norm(radial) < 0.3 * radius:              # p1 on the axis: from above
             z = unit(_project_out(-up, axis))

@@ -159,3 +159,27 @@ def test_top_down_rows_move_p1_to_the_top_of_the_rod():
     assert np.linalg.norm((fitted.p1 - p1_side)[:2]) < 0.02
     other = local_frame("hold", "handle", tool["points"], tool["points"][tool["part"]], p1_side)
     np.testing.assert_array_equal(other.p1, p1_side)
+
+
+def test_hold_standing_grip_is_taken_from_behind_the_tools_bulk():
+    """An upright pistol tool (grip below a body that reaches 6 cm forward along +x): the hold
+    moves p1 from the grip's side round to its back, so z is the forward axis (palm behind the
+    grip); with the rule off, z is radial at the queried side point. A grip without bulk
+    beside it keeps its side."""
+    from dataclasses import replace
+
+    from stages.geometry.local_frame import FrameFitParams
+
+    rng = np.random.default_rng(4)
+    grip = synthetic.cylinder_surface(rng, [0.0, 0.0, 0.06], [0, 0, 1], 0.018, 0.10)
+    body = synthetic.box_surface(rng, [0.06, 0.0, 0.135], np.eye(3), [0.16, 0.05, 0.05])
+    p1 = np.array([0.0, 0.018, 0.06])                          # the grip's +y side
+    points = np.vstack([grip, body])
+    behind = local_frame("hold", "handle", points, grip, p1)
+    assert _deg(behind.world_from_local[:, 2], [1.0, 0, 0]) < 10
+    assert behind.p1[0] < -0.015 and abs(behind.p1[2] - 0.06) < 0.021
+    side = local_frame("hold", "handle", points, grip, p1,
+                       params=replace(FrameFitParams(), hold_from_behind=False))
+    assert _deg(side.world_from_local[:, 2], [0, -1.0, 0]) < 10
+    alone = local_frame("hold", "handle", grip, grip, p1)      # no bulk: its own side
+    assert _deg(alone.world_from_local[:, 2], [0, -1.0, 0]) < 10
