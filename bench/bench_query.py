@@ -116,8 +116,9 @@ def main() -> None:
     lat, w = decoder_for(obj_lab, part_lab, emb, args.latent_dim, args.hidden, rng)
     negatives = np.stack([emb[w_] for w_ in CANONICAL_NEGATIVES])
     # the stage ranks the tool's clusters against the knowledge base's other tools too
-    from stages.query import _kb_tool_names, text_of
-    others = encode_texts([text_of(n) for n in _kb_tool_names() if n != "drill"])
+    from stages.perception.prompts import name_embeddings
+    from stages.query import _kb_tool_names
+    others = name_embeddings([n for n in _kb_tool_names() if n != "drill"])   # as the stage
     params = LocateParams()
     only = lambda head: {k: v for k, v in w.items()  # noqa: E731
                          if not k.startswith("heads.") or k.startswith(f"heads.{head}.")}

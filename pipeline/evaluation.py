@@ -98,6 +98,12 @@ def eval_lsr(store: Store, scenes, quick: bool, overrides: tuple[str, ...] = ())
         if total:
             ok = sum(1 for t in table.get("trials", []) if t.get("success"))
             table["mean_over_all_tasks"] = ok / total
+            # a run that stopped before the frame (tool or part not found) is a failure of its
+            # intent too, not a task left out of it
+            kappas = [t.get("kappa") for t in table.get("trials", [])] + [r["kappa"] for r in failed]
+            wins = [bool(t.get("success")) for t in table.get("trials", [])] + [False] * len(failed)
+            table["per_intent"] = {k: sum(w for kk, w in zip(kappas, wins) if kk == k)
+                                   / kappas.count(k) for k in sorted(set(kappas))}
         table["keys"] = [r.get("frame_key") for r in rows if r.get("frame_key")]
         done = [r for r in rows if r.get("frame_key")]
         if len(done) == len(table.get("trials", [])):   # one trial per run, in run order
@@ -187,8 +193,10 @@ def _store(store_path) -> Store:
 def lsr_cli(scenes=None, quick=False, store_path=None, overrides=()) -> dict:
     result = eval_lsr(_store(store_path), scenes, quick, tuple(overrides))
     result["lines"] = [f"{v:22s} mean LSR {t.get('mean_over_all_tasks', 0):.3f}  "
-                       f"({t.get('n_tasks', 0)} tasks)" for v, t in result.items()
-                       if isinstance(t, dict)]
+                       f"({t.get('n_tasks', 0)} tasks)"
+                       + "".join(f"  {k} {r:.2f}" for k, r in sorted(
+                           (t.get("per_intent") or {}).items()))
+                       for v, t in result.items() if isinstance(t, dict)]
     return result
 
 

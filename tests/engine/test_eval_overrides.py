@@ -21,6 +21,9 @@ def test_lsr_overrides_are_passed_before_each_variants_own(monkeypatch):
     assert set(out) == set(evaluation._evaluation().lsr_variants())
     assert all(o[0] == "query.text_prompts=canonical" for o in seen)
     assert ("query.text_prompts=canonical", "masks.features=baseline") in seen
+    # a run that stopped early is a failure of its intent, not a task left out of it
+    assert out["ours"]["per_intent"] == {"press": 0.0}
+    assert out["ours"]["mean_over_all_tasks"] == 0.0
 
 
 def test_eval_parts_refuses_set_with_a_usage_error():
