@@ -331,6 +331,9 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
         candidates = [pca(part_points).axes[2]]                # disc-like knobs, wheels
         if fraction >= p.min_cylinder_inliers:
             candidates.insert(0, cyl.axis)
+        # a cap turns about its bottle's long axis: a few dozen cap Gaussians fit worse
+        # than the whole tool (the clutter's lying bottle: 30 deg vs 2 deg)
+        candidates.append(pca(object_points).axes[0])
         # a knob sits on its tool along its rotation axis (caps, valve wheels on stems):
         # of the candidate axes take the one nearest the tool-to-knob direction
         offset = c_part - c_obj

@@ -183,3 +183,19 @@ def test_hold_standing_grip_is_taken_from_behind_the_tools_bulk():
     assert _deg(side.world_from_local[:, 2], [0, -1.0, 0]) < 10
     alone = local_frame("hold", "handle", grip, grip, p1)      # no bulk: its own side
     assert _deg(alone.world_from_local[:, 2], [0, -1.0, 0]) < 10
+
+
+def test_open_knob_on_a_lying_bottle_with_a_sparse_cap_turns_about_the_bottle_axis():
+    # a lying bottle whose cap shows only its upper side as a dozen noisy Gaussians: the
+    # cylinder fit and the cap's own PCA are 30 deg off here, the whole tool's long axis is not
+    rng = np.random.default_rng(0)
+    axis = synthetic.yaw(0.6) @ np.array([1.0, 0, 0])
+    centre = np.array([0.1, 0.0, 0.04])
+    body = synthetic.cylinder_surface(rng, centre, axis, 0.04, 0.2)
+    cap = synthetic.cylinder_surface(rng, centre + 0.11 * axis, axis, 0.016, 0.02,
+                                     density_per_m2=2e4, caps=False)
+    cap = cap[cap[:, 2] > 0.045][:30]
+    cap = cap + rng.normal(0, 4e-3, cap.shape)
+    rot = local_frame("open", "knob", np.vstack([body, cap]), cap, cap.mean(axis=0)).world_from_local
+    _assert_rotation(rot)
+    assert _deg(rot[:, 2], -axis) < 10
