@@ -198,13 +198,15 @@ def field_main(args) -> None:
     arrays = oracle_field(capture_dir, sfm_dir, args.iterations, cache)
     record = json.loads((capture_dir / "record.json").read_text())
     art = lambda stage, a, r: Artifact(stage, "0" * 64, Path("."), a, r, {})  # noqa: E731
+    # the oracle field decodes to MiniLM label embeddings: the builtin backend's text side
+    masks_art = art("masks", {}, {"text_encoder": {"kind": "minilm"}, "feature_dim": 384})
     kb, runs, rows = load_kb(), [], []
     for task in args.tasks.split(","):
         entry = kb.entries[task]
         klp = art("klp", {}, {"tool": entry.tool, "task": task, **entry.sextuple()})
         try:
             t0, c0 = time.perf_counter(), time.process_time()
-            q = query(art("splat", arrays, {}), klp, QueryParams())
+            q = query(art("splat", arrays, {}), klp, masks_art, QueryParams())
             query_s = (time.perf_counter() - t0, time.process_time() - c0)
             f = frame(art("query", q.arrays, q.record), klp, FrameParams())
             g = grasp(art("frame", f.arrays, f.record), klp, GraspParams())

@@ -1,6 +1,7 @@
 """The DAG of blada, read top to bottom like the diagram in DESIGN.md.
 
     capture -> sfm -> masks -> splat -> query -> frame -> grasp -> sim
+                        `-------------------^  (the masks backend's text encoder)
     klp ----------------------------------^--------^--------^
 
 The scene stages (capture, sfm, masks, splat) never read the instruction, so every

@@ -90,16 +90,26 @@ def load_builtin_encoder(params: MasksParams):
     return BuiltinEncoder(head, crop_size=int(blob["recipe"]["crop_size"])), blob.get("key", "")
 
 
+def text_encoder_of(params: MasksParams) -> dict:
+    """The record of the text encoder matching this config's features (query stage reads it)."""
+    from stages.perception.text_side import text_encoder_record
+
+    if params.backend == "onnx":
+        return text_encoder_record("onnx", _resolve(params.onnx_clip_text) if params.onnx_clip_text
+                                   else "", _resolve(params.onnx_clip_tokenizer)
+                                   if params.onnx_clip_tokenizer else "")
+    return text_encoder_record(params.backend)
+
+
 def encode_query(texts: list[str], params: MasksParams | None = None) -> np.ndarray:
     """Text side of the active backend: texts -> float32 [n, D] unit rows (D = 384 builtin)."""
+    from stages.perception.text_side import open_text_encoder
+
     params = params or MasksParams()
-    if params.backend == "onnx":
-        from stages.perception.onnx_backend import OnnxModels
-
-        return OnnxModels.from_params(params).encode_text(texts)
-    from stages.language.text_encoder import encode_texts
-
-    return encode_texts(texts)
+    try:
+        return open_text_encoder(text_encoder_of(params), params.n_threads)(texts)
+    except ValueError as exc:
+        raise StageInputError(f"masks: {exc}") from None
 
 
 @stage(inputs=("capture",), params=MasksParams)
@@ -165,6 +175,7 @@ def masks(capture: Artifact, params: MasksParams) -> Output:
         "gamma": params.gamma, "part_cover": params.part_cover,
         "feature_stride": params.feature_stride, "head_key": key,
         "feature_dim": int(arrays["part_features"].shape[-1]),
+        "text_encoder": text_encoder_of(params),
         "objects_per_view": [f.n_objects for f in views],
         "parts_per_view": [f.n_parts for f in views],
         "seconds": round(time.perf_counter() - t0, 2),

@@ -1,7 +1,9 @@
 """The query stage: the functional part g_a of the tool in the trained feature field, and p1.
 
 Decodes every Gaussian's latent into object- and part-level language features, scores them
-against the text of the tool name and of g_a versus canonical negatives, keeps the tool's most
+against the text of the tool name and of g_a (encoded by the text encoder of the perception
+backend that made the field's teacher features, named in the masks artifact) versus canonical
+negatives, keeps the tool's most
 confident cluster, then the part's most confident cluster inside it (stages/geometry/locate.py).
 Publishes p1, the tool's Gaussian subset (for the frame stage) and the relevance of every
 Gaussian (for pictures and metrics).
@@ -163,9 +165,28 @@ def _kb_tool_names() -> list[str]:
     return sorted(load_kb().tools)
 
 
-@stage(inputs=("splat", "klp"), params=QueryParams)
-def query(splat: Artifact, klp: Artifact, params: QueryParams) -> Output:
-    from stages.language.text_encoder import encode_texts
+def _text_encoder(masks: Artifact):
+    """The text encoder of the perception backend that made the field's teacher features."""
+    from stages.perception.text_side import open_text_encoder
+
+    record = masks.record.get("text_encoder")
+    if record is None:
+        raise StageInputError("query: the masks artifact does not name its text encoder; "
+                              "rerun the masks stage")
+    try:
+        encode = open_text_encoder(record)
+    except ValueError as exc:
+        raise StageInputError(f"query: {exc} (the masks backend's text encoder)") from None
+    dim, feature_dim = int(encode(["object"]).shape[-1]), masks.record.get("feature_dim")
+    if feature_dim is not None and dim != int(feature_dim):
+        raise StageInputError(f"query: the field was distilled from {feature_dim}-d features "
+                              f"but the masks backend's text encoder ({record['kind']}) gives "
+                              f"{dim}-d")
+    return encode
+
+
+@stage(inputs=("splat", "klp", "masks"), params=QueryParams)
+def query(splat: Artifact, klp: Artifact, masks: Artifact, params: QueryParams) -> Output:
     from stages.perception.prompts import name_embeddings, sibling_parts
     from stages.splatting.train import decode_features
 
@@ -189,13 +210,17 @@ def query(splat: Artifact, klp: Artifact, params: QueryParams) -> Output:
             return decode_features(latents[index], part_weights)["part"]
     decoded_s = time.perf_counter() - started
 
-    emb = np.concatenate([name_embeddings([tool, g_a], params.text_prompts),
-                          encode_texts(list(CANONICAL_NEGATIVES))])
+    encode = _text_encoder(masks)
+
+    def names(texts: list[str]) -> np.ndarray:
+        return name_embeddings(texts, params.text_prompts, encode=encode)
+
+    emb = np.concatenate([names([tool, g_a]), encode(list(CANONICAL_NEGATIVES))])
     other_tools = ([n for n in _kb_tool_names() if n != tool]
                    if params.object_ranking == "vocabulary" else [])
-    other_emb = name_embeddings(other_tools, params.text_prompts) if other_tools else None
+    other_emb = names(other_tools) if other_tools else None
     siblings = sibling_parts(tool, g_a) if params.part_negatives == "siblings" else []
-    sibling_emb = name_embeddings(siblings, params.text_prompts) if siblings else None
+    sibling_emb = names(siblings) if siblings else None
     opacity = np.asarray(splat.arrays["opacity_logits"]).reshape(-1)
     above_table = means[:, 2] >= params.table_clearance_m
     try:
@@ -204,9 +229,8 @@ def query(splat: Artifact, klp: Artifact, params: QueryParams) -> Output:
                             other_tool_embeddings=other_emb,
                             sibling_part_embeddings=sibling_emb)
     except NotLocated as exc:
-        names = _kb_tool_names()
-        supported = supported_tools(means, object_features, names,
-                                    name_embeddings(names, params.text_prompts), emb[2:],
+        kb_tools = _kb_tool_names()
+        supported = supported_tools(means, object_features, kb_tools, names(kb_tools), emb[2:],
                                     opacity, params.locate(), valid=above_table)
         listed = ", ".join(f"{n} ({k} Gaussians)" for n, k in supported) or "none"
         what = f"tool {tool!r}" if exc.level == "object" else f"part {g_a!r} of {tool!r}"

@@ -53,6 +53,23 @@ def _unit(x: np.ndarray) -> np.ndarray:
     return x / np.maximum(np.linalg.norm(x, axis=-1, keepdims=True), 1e-12)
 
 
+def encode_clip_text(session, tokenizer, texts: list[str]) -> np.ndarray:
+    """CLIP text embeddings float32 [n,D] (unit rows) of texts, by an ONNX text session."""
+    inputs = session.get_inputs()
+    length = inputs[0].shape[-1] if isinstance(inputs[0].shape[-1], int) else 77
+    ids = np.zeros((len(texts), length), np.int64)
+    att = np.zeros((len(texts), length), np.int64)
+    for i, enc in enumerate(tokenizer.encode_batch(list(texts))):
+        # a tokenizer.json may pad (MiniLM's to 128): only the attended tokens are the text
+        tok = [t for t, keep in zip(enc.ids, enc.attention_mask) if keep][:length]
+        ids[i, :len(tok)] = tok
+        att[i, :len(tok)] = 1
+    feed = {inputs[0].name: ids}
+    if len(inputs) > 1:
+        feed[inputs[1].name] = att
+    return _unit(session.run(None, feed)[0])
+
+
 @dataclass
 class OnnxModels:
     """Sessions of the five models; see the module docstring for their interfaces."""
@@ -107,18 +124,7 @@ class OnnxModels:
     # ---- text and image embeddings -------------------------------------------------------
     def encode_text(self, texts: list[str]) -> np.ndarray:
         """texts -> float32 [n,D] unit rows."""
-        inputs = self.clip_text.get_inputs()
-        length = inputs[0].shape[-1] if isinstance(inputs[0].shape[-1], int) else 77
-        ids = np.zeros((len(texts), length), np.int64)
-        att = np.zeros((len(texts), length), np.int64)
-        for i, enc in enumerate(self.tokenizer.encode_batch(list(texts))):
-            tok = enc.ids[:length]
-            ids[i, :len(tok)] = tok
-            att[i, :len(tok)] = 1
-        feed = {inputs[0].name: ids}
-        if len(inputs) > 1:
-            feed[inputs[1].name] = att
-        return _unit(self.clip_text.run(None, feed)[0])
+        return encode_clip_text(self.clip_text, self.tokenizer, texts)
 
     def encode_crops(self, rgb: np.ndarray, boxes: list[tuple[int, int, int, int]]) -> np.ndarray:
         """CLIP embeddings float32 [n,D] of box crops of rgb uint8 [H,W,3]."""
