@@ -104,6 +104,9 @@ BEHIND_MIN_OFFSET_M = 0.02
 clear 'behind' and the queried p1 keeps its side: a bottle's or a sprayer's body is nearly
 the whole tool (3-5 mm on the benchmark fields, too little to say which side is the back);
 the upright drill's body sits 4.6 cm in front of its grip."""
+BEHIND_SHELL = (0.5, 1.5)
+"""Radial band, in multiples of the median distance from the part axis, of the points the
+hold-from-behind rule may move p1 to."""
 
 
 @dataclass(frozen=True)
@@ -215,8 +218,8 @@ def _behind(part_points: np.ndarray, p1: np.ndarray, axis: np.ndarray, centre: n
             c_obj: np.ndarray, band_m: float) -> np.ndarray:
     """The part point [3] whose direction from the part's axis (through centre) points most
     nearly away from the tool's centroid c_obj, among the part points within band_m of p1
-    along the axis and within twice their median distance of it (points of a neighbouring
-    part that leaked into the set lie farther out); p1 when the centroid sits on the axis
+    along the axis and within BEHIND_SHELL times their median distance of it (points inside
+    the solid or of a neighbouring part that leaked into the set lie nearer or farther); p1 when the centroid sits on the axis
     (BEHIND_MIN_OFFSET_M) or no point is near."""
     bulk = _project_out(c_obj - centre, axis)
     if np.linalg.norm(bulk) < BEHIND_MIN_OFFSET_M:
@@ -227,7 +230,11 @@ def _behind(part_points: np.ndarray, p1: np.ndarray, axis: np.ndarray, centre: n
     radial = near - centre
     radial = radial - np.outer(radial @ axis, axis)
     dist = np.linalg.norm(radial, axis=1)
-    keep = (dist <= 2.0 * np.median(dist)) & (dist > 1e-6)
+    # the shell around the median radius: Gaussians inside the solid grip point anywhere, and
+    # ones far out are a neighbouring part's (the default drill: one at twice the median
+    # radius, 1.1 cm off the grip, was the most "behind" of all)
+    median = np.median(dist)
+    keep = (dist >= BEHIND_SHELL[0] * median) & (dist <= BEHIND_SHELL[1] * median) & (dist > 1e-6)
     if not keep.any():
         return p1
     near, radial, dist = near[keep], radial[keep], dist[keep]

@@ -185,6 +185,23 @@ def test_hold_standing_grip_is_taken_from_behind_the_tools_bulk():
     assert _deg(alone.world_from_local[:, 2], [0, -1.0, 0]) < 10
 
 
+
+def test_hold_from_behind_stays_on_the_grips_surface():
+    """A grip seen only from the front and sides (no Gaussians on its back), with Gaussians of
+    another part leaked into its set right behind it at 1.8 times its radius and one inside the
+    solid: p1 moves to the grip's own surface, as far round to the back as it reaches."""
+    rng = np.random.default_rng(4)
+    grip = synthetic.cylinder_surface(rng, [0.0, 0.0, 0.06], [0, 0, 1], 0.018, 0.10, caps=False)
+    grip = grip[np.abs(np.arctan2(grip[:, 1], grip[:, 0])) < np.radians(150)]
+    body = synthetic.box_surface(rng, [0.06, 0.0, 0.135], np.eye(3), [0.16, 0.05, 0.05])
+    leaked = np.array([[-0.032, 0.0, 0.06], [-0.031, 0.003, 0.062], [-0.004, 0.0, 0.058]])
+    part = np.vstack([grip, leaked])
+    fitted = local_frame("hold", "handle", np.vstack([part, body]), part,
+                         np.array([0.0, 0.018, 0.06]))
+    assert abs(np.hypot(fitted.p1[0], fitted.p1[1]) - 0.018) < 0.003
+    assert fitted.p1[0] < -0.012                                 # round at the back
+
+
 def test_open_knob_on_a_lying_bottle_with_a_sparse_cap_turns_about_the_bottle_axis():
     # a lying bottle whose cap shows only its upper side as a dozen noisy Gaussians: the
     # cylinder fit and the cap's own PCA are 30 deg off here, the whole tool's long axis is not
