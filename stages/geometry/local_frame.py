@@ -107,6 +107,9 @@ the upright drill's body sits 4.6 cm in front of its grip."""
 BEHIND_SHELL = (0.5, 1.5)
 """Radial band, in multiples of the median distance from the part axis, of the points the
 hold-from-behind rule may move p1 to."""
+BEHIND_CONE_DEG = 20.0
+"""p1 goes to the point nearest the mean of the shell points within this angle of the most
+behind one, degrees."""
 
 
 @dataclass(frozen=True)
@@ -239,7 +242,11 @@ def _behind(part_points: np.ndarray, p1: np.ndarray, axis: np.ndarray, centre: n
         return p1
     near, radial, dist = near[keep], radial[keep], dist[keep]
     facing = -(radial @ unit(bulk)) / dist          # cos of the angle to "behind"
-    return near[int(np.argmax(facing))].copy()
+    # not the single most-facing point (one stray Gaussian decides), but the point nearest
+    # the mean of those within BEHIND_CONE_DEG of the best direction found
+    cone = facing >= np.cos(np.arccos(np.clip(facing.max(), -1, 1)) + np.radians(BEHIND_CONE_DEG))
+    behind = near[cone]
+    return behind[int(np.argmin(np.linalg.norm(behind - behind.mean(axis=0), axis=1)))].copy()
 
 
 def _subsample(points: np.ndarray, limit: int, seed: int) -> np.ndarray:
