@@ -21,8 +21,9 @@ the tool (z points from p1 into the tool) and results are deterministic:
 |                | aligned with p1 - grip centroid;    |                                       |
 |                | signed along p1 - grip centroid     |                                       |
 | open, knob     | knob rotation axis, into the tool   | tangential                            |
-|                | (cylinder or disc axis nearest the  |                                       |
-|                | tool-to-knob direction)             |                                       |
+|                | (of the cylinder, disc and tool long|                                       |
+|                | axes, the one nearest the tool-to-  |                                       |
+|                | knob direction)                     |                                       |
 | click, surface | click normal = surface normal, in   | major in-plane axis of the tool       |
 | click, rod     | click normal = radial of the body   | rod (body) axis                       |
 
