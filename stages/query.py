@@ -1,10 +1,10 @@
 """The query stage: the functional part g_a of the tool in the trained feature field, and p1.
 
 Decodes every Gaussian's latent into object- and part-level language features, scores them
-against the text of the tool name and of g_a (encoded by the text encoder of the perception
-backend that made the field's teacher features, named in the masks artifact) versus canonical
-negatives, keeps the tool's most
+against the text of the tool name and of g_a versus canonical negatives, keeps the tool's most
 confident cluster, then the part's most confident cluster inside it (stages/geometry/locate.py).
+Texts are encoded by the text side of the perception backend that made the field's teacher
+features, which the masks artifact names (stages/perception/text_side.py).
 Publishes p1, the tool's Gaussian subset (for the frame stage) and the relevance of every
 Gaussian (for pictures and metrics).
 """

@@ -220,11 +220,12 @@ def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, radius_m: flo
 
 def _behind(part_points: np.ndarray, p1: np.ndarray, axis: np.ndarray, centre: np.ndarray,
             c_obj: np.ndarray, band_m: float) -> np.ndarray:
-    """The part point [3] whose direction from the part's axis (through centre) points most
-    nearly away from the tool's centroid c_obj, among the part points within band_m of p1
-    along the axis and within BEHIND_SHELL times their median distance of it (points inside
-    the solid or of a neighbouring part that leaked into the set lie nearer or farther); p1 when the centroid sits on the axis
-    (BEHIND_MIN_OFFSET_M) or no point is near."""
+    """A part point [3] behind the part's axis (through centre), away from the tool's
+    centroid c_obj: among the part points within band_m of p1 along the axis and within
+    BEHIND_SHELL times their median distance of it (points inside the solid, or of a
+    neighbouring part that leaked into the set, lie nearer or farther), the one nearest the
+    mean of those within BEHIND_CONE_DEG of the most nearly behind direction. p1 when the
+    centroid sits on the axis (BEHIND_MIN_OFFSET_M) or no point is near."""
     bulk = _project_out(c_obj - centre, axis)
     if np.linalg.norm(bulk) < BEHIND_MIN_OFFSET_M:
         return p1
