@@ -131,9 +131,10 @@ frame:  # read by stage `frame` (stages.frame)
   min_cylinder_inliers: 0.4  # Inlier fraction under which a knob's axis falls back to its least-variance axis.
   max_fit_points: 4000  # Point sets are subsampled to at most this many points before fitting.
   seed: 0  # RANSAC seed.
-  hold_from_behind: true  # Hold of a standing part: p1 moves round the part to the side away from the tool's bulk (the palm behind a drill's grip) before the radial z; False: radial at the queried p1.
+  hold_from_behind: true  # Hold of a standing part: p1 moves to the part's middle height and round to its back (a flat part's narrow end away from the rest of the tool; a round part's side away from the tool's bulk: the palm behind a drill's grip) before the radial z; False: radial at the queried p1.
   template_max_tilt_deg: 15.0  # Largest turn of the hand template about the frame's x axis through p1 that keeps p2 and p3 out of the tool (stages/geometry/clearance.py), degrees; 0 = the template as the frame places it. The turn tilts z and y by the same angle (LSR allows 25 deg).
   template_clearance_m: 0.002  # p2 or p3 deeper than this inside the tool (the local convex hull of its Gaussians within 5 cm) counts as inside, metres.
+  table_clearance_m: 0.02  # p2 and p3 must lie this far above the table top (z = 0 of the table frame), else the template turns as for the tool (template_max_tilt_deg), metres: the palm heel and the little finger are 2-3 cm thick.
 
 grasp:  # read by stage `grasp` (stages.grasp)
   pregrasp_offset_m: 0.1  # Pre-grasp wrist pose: backed off along the approach axis (-z) by this much, metres.

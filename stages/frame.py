@@ -51,8 +51,10 @@ class FrameParams:
     seed: int = 0
     """RANSAC seed."""
     hold_from_behind: bool = True
-    """Hold of a standing part: p1 moves round the part to the side away from the tool's bulk
-    (the palm behind a drill's grip) before the radial z; False: radial at the queried p1."""
+    """Hold of a standing part: p1 moves to the part's middle height and round to its back (a
+    flat part's narrow end away from the rest of the tool; a round part's side away from the
+    tool's bulk: the palm behind a drill's grip) before the radial z; False: radial at the
+    queried p1."""
     template_max_tilt_deg: float = 15.0
     """Largest turn of the hand template about the frame's x axis through p1 that keeps p2
     and p3 out of the tool (stages/geometry/clearance.py), degrees; 0 = the template as the
@@ -60,6 +62,10 @@ class FrameParams:
     template_clearance_m: float = 0.002
     """p2 or p3 deeper than this inside the tool (the local convex hull of its Gaussians
     within 5 cm) counts as inside, metres."""
+    table_clearance_m: float = 0.02
+    """p2 and p3 must lie this far above the table top (z = 0 of the table frame), else the
+    template turns as for the tool (template_max_tilt_deg), metres: the palm heel and the
+    little finger are 2-3 cm thick."""
 
     def fit(self) -> FrameFitParams:
         """The fitting settings: every FrameFitParams field, taken from this section."""
@@ -109,7 +115,8 @@ def frame(query: Artifact, klp: Artifact, params: FrameParams) -> Output:
     template, raw = hand_template_for(klp.record["g_t"], klp.record["g_r"])
     # a fixed template can put the little finger or the palm heel inside a tapered part
     cleared = clear_template(p1, rot, template, object_points, params.template_max_tilt_deg,
-                             clearance_m=params.template_clearance_m)
+                             clearance_m=params.template_clearance_m,
+                             table_clearance_m=params.table_clearance_m)
     rot, p2, p3 = cleared["rot"], cleared["p2"], cleared["p3"]
     record = {
         "kappa": kappa, "tau": tau, "rule": params.rule, "z_rule": z_rule, "y_rule": y_rule,
@@ -122,6 +129,7 @@ def frame(query: Artifact, klp: Artifact, params: FrameParams) -> Output:
         "fit": notes,
         "template_tilt_deg": cleared["tilt_deg"],
         "template_depth_m": {"before": cleared["depth_before_m"], "after": cleared["depth_m"]},
+        "template_below_table_m": cleared["table_short_m"],
     }
     title = f"{klp.record.get('tool', '')}: {kappa} / {tau} ({z_rule}, {y_rule})"
     picture = localisation_png(object_points, part_points, p1, p2, p3, rot, title)

@@ -4,7 +4,8 @@ The template's p2 (little-finger point) and p3 (palm heel) come from fixed edge 
 a tapered or bulging part they can land inside the tool (a standing spray bottle's little-
 finger point ~1 cm deep). ``clear_template`` turns the template about p1's local x axis (the
 normal of the template's plane, so p1 stays and the triangle keeps its shape) by the smallest
-angle that brings both points out.
+angle that brings both points out, and above the table: a hold from behind an upright drill's
+raked grip approaches from below and put the palm heel at the table top.
 """
 from __future__ import annotations
 
@@ -39,13 +40,16 @@ def _about_x(angle_rad: float) -> np.ndarray:
 
 def clear_template(p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
                    tool_points: np.ndarray, max_tilt_deg: float = 15.0, step_deg: float = 5.0,
-                   clearance_m: float = 0.002, radius_m: float = 0.05) -> dict:
+                   clearance_m: float = 0.002, radius_m: float = 0.05,
+                   table_clearance_m: float = 0.0) -> dict:
     """The frame turned about its own x axis through p1 by the smallest multiple of step_deg
-    (up to max_tilt_deg, either sign) whose p2 and p3 lie at most clearance_m inside the tool;
-    unturned when none does or when max_tilt_deg is 0.
+    (up to max_tilt_deg, either sign) whose p2 and p3 lie at most clearance_m inside the tool
+    and at least table_clearance_m above the table top (z = 0 of the table frame); unturned
+    when none does or when max_tilt_deg is 0.
 
     p1 [3] m; rot [3, 3] columns x y z; tool_points [N, 3] m. Returns {"rot", "p2", "p3",
-    "tilt_deg", "depth_m" (deepest of p2, p3 after), "depth_before_m"}.
+    "tilt_deg", "depth_m" (deepest of p2, p3 inside the tool after), "depth_before_m",
+    "table_short_m" (how far the lower of p2, p3 lies below table_clearance_m after)}.
     """
     p1 = np.asarray(p1, dtype=np.float64)
     rot = np.asarray(rot, dtype=np.float64)
@@ -55,17 +59,20 @@ def clear_template(p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
         p2, p3 = template_keypoints(p1, turned, template)
         depth = max(local_hull_depth(tool_points, p2, radius_m),
                     local_hull_depth(tool_points, p3, radius_m))
-        return turned, p2, p3, depth
+        short = max(0.0, table_clearance_m - min(p2[2], p3[2]))
+        return turned, p2, p3, depth, short
 
-    turned, p2, p3, before = placed(0.0)
-    out = {"rot": turned, "p2": p2, "p3": p3, "tilt_deg": 0.0, "depth_m": before,
-           "depth_before_m": before}
-    if before <= clearance_m or max_tilt_deg <= 0 or step_deg <= 0:
+    def result(angle, turned, p2, p3, depth, short, before):
+        return {"rot": turned, "p2": p2, "p3": p3, "tilt_deg": float(angle), "depth_m": depth,
+                "depth_before_m": before, "table_short_m": short}
+
+    turned, p2, p3, before, short = placed(0.0)
+    out = result(0.0, turned, p2, p3, before, short, before)
+    if (before <= clearance_m and short <= 0.0) or max_tilt_deg <= 0 or step_deg <= 0:
         return out
     for k in range(1, int(max_tilt_deg // step_deg) + 1):
         for angle in (k * step_deg, -k * step_deg):
-            turned, p2, p3, depth = placed(angle)
-            if depth <= clearance_m:
-                return {"rot": turned, "p2": p2, "p3": p3, "tilt_deg": float(angle),
-                        "depth_m": depth, "depth_before_m": before}
+            turned, p2, p3, depth, short = placed(angle)
+            if depth <= clearance_m and short <= 0.0:
+                return result(angle, turned, p2, p3, depth, short, before)
     return out

@@ -11,8 +11,10 @@ the tool (z points from p1 into the tool) and results are deterministic:
 |                | part's top above it; radial if the  | upward if the rod stands              |
 |                | rod stands (axis < 45 deg from up)  |                                       |
 | hold, handle   | radial, from p1 to the handle axis; | handle axis (cylinder fit of the part)|
-|                | a standing handle first moves p1 to |                                       |
-|                | its back, away from the tool's bulk |                                       |
+|                | a standing rod or handle first moves|                                       |
+|                | p1 to its middle height, on its back|                                       |
+|                | (flat: the narrow end away from the |                                       |
+|                | rest of the tool; round: opposite it|                                       |
 | hold, knob     | surface normal at p1, inward        | tangential: major in-plane part axis  |
 | hold, surface  | surface normal at p1, inward        | major in-plane axis of the part       |
 | press, handle  | tool forward axis: upright tool: the| handle axis: major axis of the grip   |
@@ -81,10 +83,11 @@ class FrameFitParams:
     max_fit_points: the tool and part point sets are subsampled to at most this many points
         (with the seed) before fitting, to bound the time.
     seed: RANSAC seed (fits are deterministic for a fixed seed).
-    hold_from_behind: hold of a standing part (rod or handle): p1 moves round the part to the
-        side facing away from the tool's bulk (the horizontal offset of the tool's centroid
-        from the part's axis: a drill's body, a sprayer's head), so the palm comes from behind
-        the grip as a hand holds a drill; False: radial at the queried p1 (any side).
+    hold_from_behind: hold of a standing part (rod or handle): p1 moves to the part's middle
+        height and round to its back: a flat part (bottle, sprayer body, drill grip) is taken
+        at the narrow end away from the rest of the tool (head, barrel), a round one opposite
+        the rest, so the palm comes from behind as a hand holds a drill;
+        False: radial at the queried p1 (any side, any height).
     """
 
     neighbourhood_m: float = 0.04
@@ -100,11 +103,24 @@ class FrameFitParams:
     hold_from_behind: bool = True
 
 
+BEHIND_PART_GAP_M = 0.01
+"""Tool points farther than this from every part point are the rest of the tool, metres."""
+BEHIND_MIN_REST = 20
+"""Fewer rest points than this (the part is the whole tool) give no front."""
 BEHIND_MIN_OFFSET_M = 0.02
-"""Below this horizontal offset of the tool's centroid from the part's axis the tool has no
-clear 'behind' and the queried p1 keeps its side: a bottle's or a sprayer's body is nearly
-the whole tool (3-5 mm on the benchmark fields, too little to say which side is the back);
-the upright drill's body sits 4.6 cm in front of its grip."""
+"""A round standing part is taken opposite the rest of the tool when the rest's centroid sits
+at least this far from the part's axis (horizontally), metres; below it the queried side is
+kept. The upright drill's body sits 6-7 cm in front of its grip."""
+BEHIND_FLAT_RATIO = 0.85
+"""A standing part whose cross-section's narrowest / widest calliper width is at most this
+is flat enough for its side to matter: the hand approaches along the major axis (palm at a
+narrow end, thumb and fingers on the broad faces). The calibrated wrap grasp holds the
+bleach-type bottle (0.67 on its field) from either narrow end (2 and 4 of 8 trials) and from
+neither broad face (0 of 8). Benchmark fields: sprayer body 0.82, drill grip 0.50."""
+BEHIND_FLAT_OFFSET_M = 0.005
+"""A flat part is taken at the narrow end away from the rest of the tool when the rest's
+centroid sits this far along the major axis, metres: the sprayer's head (8 mm on its field;
+held from the front it held 0 of 8 trials, from behind 3 of 8), the drill's barrel (7 cm)."""
 BEHIND_SHELL = (0.5, 1.5)
 """Radial band, in multiples of the median distance from the part axis, of the points the
 hold-from-behind rule may move p1 to."""
@@ -218,20 +234,70 @@ def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, radius_m: flo
     return candidates[int(np.argmax(candidates @ up))].copy()
 
 
-def _behind(part_points: np.ndarray, p1: np.ndarray, axis: np.ndarray, centre: np.ndarray,
-            c_obj: np.ndarray, band_m: float) -> np.ndarray:
-    """A part point [3] behind the part's axis (through centre), away from the tool's
-    centroid c_obj: among the part points within band_m of p1 along the axis and within
-    BEHIND_SHELL times their median distance of it (points inside the solid, or of a
-    neighbouring part that leaked into the set, lie nearer or farther), the one nearest the
-    mean of those within BEHIND_CONE_DEG of the most nearly behind direction. p1 when the
-    centroid sits on the axis (BEHIND_MIN_OFFSET_M) or no point is near."""
-    bulk = _project_out(c_obj - centre, axis)
-    if np.linalg.norm(bulk) < BEHIND_MIN_OFFSET_M:
-        return p1
-    near = part_points[np.abs((part_points - p1) @ axis) <= band_m]
+def _section_widths(points: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, float]:
+    """(major direction [3], narrowest / widest width) of a cross-section: points [N, 3] taken
+    orthogonal to the axis, widths between the 2nd and 98th percentiles along directions every
+    5 degrees. Calliper widths, not variances: a round grip seen from the front and sides
+    only (no points on its back) is as round as a whole one, where its variances are not."""
+    ref = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = unit(ref - (ref @ axis) * axis)
+    v = np.cross(axis, u)
+    angles = np.radians(np.arange(0.0, 180.0, 5.0))
+    directions = np.outer(np.cos(angles), u) + np.outer(np.sin(angles), v)
+    lo, hi = np.percentile(points @ directions.T, [2, 98], axis=0)
+    widths = hi - lo
+    return directions[int(np.argmax(widths))], float(widths.min() / max(widths.max(), 1e-9))
+
+
+def _behind_direction(part_points: np.ndarray, object_points: np.ndarray, p1: np.ndarray,
+                      axis: np.ndarray, centre: np.ndarray) -> tuple[np.ndarray, str]:
+    """(unit direction [3] orthogonal to the axis, from the axis towards the side the palm
+    takes; the rule that chose it) for the hold of a standing part.
+
+    The rest of the tool (its points farther than BEHIND_PART_GAP_M from every part point: a
+    sprayer's head, a drill's barrel) is in front. A flat cross-section (BEHIND_FLAT_RATIO,
+    _section_widths) is taken along its major axis at the narrow end away from the rest when
+    the rest sits BEHIND_FLAT_OFFSET_M or more along that axis, else at the queried end. A
+    round one is taken opposite the rest when it sits BEHIND_MIN_OFFSET_M or more off the
+    axis, else on the queried side."""
+    def across(v):
+        return v - np.outer(v @ axis, axis) if v.ndim == 2 else v - (v @ axis) * axis
+
+    queried = across(p1 - centre)
+    gap, _ = cKDTree(part_points).query(object_points)
+    rest = object_points[gap > BEHIND_PART_GAP_M]
+    offset = across(rest.mean(axis=0) - centre) if len(rest) >= BEHIND_MIN_REST else 0.0 * axis
+    major, ratio = _section_widths(across(part_points - centre), axis)
+    if ratio <= BEHIND_FLAT_RATIO:
+        along = float(offset @ major)
+        if abs(along) >= BEHIND_FLAT_OFFSET_M:
+            return (-major if along > 0 else major), "flat_rest"
+        return (major if queried @ major >= 0 else -major), "flat_queried"
+    if np.linalg.norm(offset) >= BEHIND_MIN_OFFSET_M:
+        return -unit(offset), "round_rest"
+    return unit(queried) if np.linalg.norm(queried) > 1e-6 else unit(major), "round_queried"
+
+
+def _behind(part_points: np.ndarray, object_points: np.ndarray, p1: np.ndarray,
+            axis: np.ndarray, centre: np.ndarray, up: np.ndarray,
+            band_m: float) -> tuple[np.ndarray, str]:
+    """(p1 [3], rule) for the hold of a standing part: a point of the part's surface at the
+    middle of its height (where a wrap closes; the queried cluster often sits at one end, and
+    the default drill's at the grip's foot put the palm heel under the table), on the side
+    _behind_direction chooses. Of the part points within band_m of that height (along up)
+    and within BEHIND_SHELL times their median distance of the axis (points inside the solid,
+    or of a neighbouring part that leaked into the set, lie nearer or farther), the one
+    nearest the mean of those within BEHIND_CONE_DEG of the direction nearest the chosen one,
+    moved to the middle height. p1 when no point is near."""
+    direction, rule = _behind_direction(part_points, object_points, p1, axis, centre)
+    # the middle of the part's height (5th-95th percentile), not its centroid: the default
+    # drill's grip Gaussians crowd its foot (median 3 cm up a 12 cm grip). Height, not the
+    # position along a raked axis: from behind, a point at the axis' middle sits lower.
+    low, high = np.percentile(part_points @ up, [5, 95])
+    middle = 0.5 * (low + high)
+    near = part_points[np.abs(part_points @ up - middle) <= band_m]
     if not len(near):
-        return p1
+        return p1, rule
     radial = near - centre
     radial = radial - np.outer(radial @ axis, axis)
     dist = np.linalg.norm(radial, axis=1)
@@ -241,14 +307,17 @@ def _behind(part_points: np.ndarray, p1: np.ndarray, axis: np.ndarray, centre: n
     median = np.median(dist)
     keep = (dist >= BEHIND_SHELL[0] * median) & (dist <= BEHIND_SHELL[1] * median) & (dist > 1e-6)
     if not keep.any():
-        return p1
+        return p1, rule
     near, radial, dist = near[keep], radial[keep], dist[keep]
-    facing = -(radial @ unit(bulk)) / dist          # cos of the angle to "behind"
+    facing = (radial @ direction) / dist          # cos of the angle to the chosen side
     # not the single most-facing point (one stray Gaussian decides), but the point nearest
-    # the mean of those within BEHIND_CONE_DEG of the best direction found
+    # the mean of those within BEHIND_CONE_DEG of the best direction found (the chosen side
+    # itself when it was seen)
     cone = facing >= np.cos(np.arccos(np.clip(facing.max(), -1, 1)) + np.radians(BEHIND_CONE_DEG))
     behind = near[cone]
-    return behind[int(np.argmin(np.linalg.norm(behind - behind.mean(axis=0), axis=1)))].copy()
+    target = behind.mean(axis=0)
+    target = target + (middle - target @ up) * up              # at the middle height
+    return behind[int(np.argmin(np.linalg.norm(behind - target, axis=1)))].copy(), rule
 
 
 def _subsample(points: np.ndarray, limit: int, seed: int) -> np.ndarray:
@@ -297,7 +366,8 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
         if abs(rod @ up) > STANDING_ROD_COS:      # a standing rod: from the side, into its axis
             z_rule = "radial_standing"
             if kappa == "hold" and params.hold_from_behind:
-                p1 = _behind(part_points, p1, rod, c_part, c_obj, params.neighbourhood_m / 2)
+                p1, notes["behind_rule"] = _behind(part_points, object_points, p1, rod, c_part,
+                                                   up, params.neighbourhood_m / 2)
             radial = _project_out(p1 - c_part, rod)
             z = -unit(radial) if np.linalg.norm(radial) > 1e-4 else unit(_project_out(-up, rod))
         else:
@@ -309,7 +379,8 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
         source = part_points if z_rule == "radial" else local
         axis, centre, radius = _handle_fit(source, p, notes)
         if (kappa == "hold" and params.hold_from_behind and abs(axis @ up) > STANDING_ROD_COS):
-            p1 = _behind(part_points, p1, axis, centre, c_obj, params.neighbourhood_m / 2)
+            p1, notes["behind_rule"] = _behind(part_points, object_points, p1, axis, centre,
+                                               up, params.neighbourhood_m / 2)
         radial = _project_out(p1 - centre, axis)
         if np.linalg.norm(radial) < 0.3 * radius:              # p1 on the axis: from above
             z = unit(_project_out(-up, axis))

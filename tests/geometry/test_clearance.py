@@ -52,3 +52,24 @@ def test_a_template_already_outside_is_left_alone():
     out = clear_template(p1, rot, tmpl, pts)
     assert out["tilt_deg"] == 0 and out["depth_before_m"] == 0.0
     assert np.allclose(out["rot"], rot)
+
+
+def test_turn_lifts_the_palm_heel_off_the_table():
+    """A hold from behind low on a standing part, approaching 30 deg upward: the palm heel
+    p3 = p1 - L13 z would sit under 1 cm above the table top; with a table clearance the
+    template turns until both points are 2 cm above it, and without one it turns only out of
+    the tool."""
+    pts = _cone()
+    p1 = np.array([-0.037, 0.0, 0.06])                     # just outside the cone's surface
+    z = np.array([np.cos(np.radians(30)), 0.0, np.sin(np.radians(30))])
+    y = np.array([-z[2], 0.0, z[0]])
+    rot = np.column_stack([np.cross(y, z), y, z])
+    tmpl = HandTemplate.from_sides(0.03, 0.107, 0.1)      # A1 ~ 70 deg
+    _, p3 = template_keypoints(p1, rot, tmpl)
+    assert p3[2] < 0.02
+    out = clear_template(p1, rot, tmpl, pts, max_tilt_deg=30, table_clearance_m=0.02)
+    assert out["tilt_deg"] != 0 and out["table_short_m"] == 0.0
+    assert min(out["p2"][2], out["p3"][2]) >= 0.02
+    assert np.allclose(out["rot"][:, 0], rot[:, 0])
+    tool_only = clear_template(p1, rot, tmpl, pts, max_tilt_deg=30)   # clears the cone only
+    assert abs(tool_only["tilt_deg"]) < abs(out["tilt_deg"]) and tool_only["p3"][2] < 0.02

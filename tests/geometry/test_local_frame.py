@@ -202,6 +202,38 @@ def test_hold_from_behind_stays_on_the_grips_surface():
     assert fitted.p1[0] < -0.012                                 # round at the back
 
 
+def _flat_bottle(rng, head_offset_m: float):
+    """A standing bottle body of elliptic cross-section (10 x 6.7 cm, major axis along world
+    x after a 0.5 rad yaw), 20 cm tall, with a small head on top offset along the major axis."""
+    body = synthetic.cylinder_surface(rng, [0.0, 0.0, 0.10], [0, 0, 1], 0.05, 0.20)
+    body[:, 1] *= 0.67
+    head = synthetic.cylinder_surface(rng, [head_offset_m, 0.0, 0.23], [0, 0, 1], 0.012, 0.06)
+    turn = synthetic.yaw(0.5)
+    return body @ turn.T, head @ turn.T, turn @ np.array([1.0, 0, 0])
+
+
+def test_hold_flat_standing_body_from_a_narrow_end_at_mid_height():
+    """Queried on a broad face near the top, the hold of a standing flat body moves p1 to a
+    narrow end at mid-height (z along the section's major axis), on the end away from a head
+    that sits off-centre (a sprayer's), on the queried end when the head is centred."""
+    rng = np.random.default_rng(2)
+    for head_offset, expect_z_sign in [(0.02, 1.0), (-0.02, -1.0), (0.0, -1.0)]:
+        body, head, major = _flat_bottle(rng, head_offset)
+        minor = np.cross([0, 0, 1.0], major)
+        p1 = 0.033 * minor + 0.02 * major + np.array([0, 0, 0.17])    # broad face, high
+        fitted = local_frame("hold", "rod", np.vstack([body, head]), body, p1)
+        z = fitted.world_from_local[:, 2]
+        assert _deg(z, expect_z_sign * major) < 12, (head_offset, z)
+        assert abs(fitted.p1[2] - 0.10) < 0.02
+        assert abs(fitted.p1 @ major) > 0.04                      # on a narrow end
+        assert fitted.notes["behind_rule"] == ("flat_queried" if head_offset == 0 else
+                                               "flat_rest")
+    # a round body keeps the queried side
+    body = synthetic.cylinder_surface(rng, [0.0, 0.0, 0.10], [0, 0, 1], 0.04, 0.20)
+    fitted = local_frame("hold", "rod", body, body, np.array([0.0, 0.04, 0.15]))
+    assert _deg(fitted.world_from_local[:, 2], [0, -1.0, 0]) < 12
+
+
 def test_open_knob_on_a_lying_bottle_with_a_sparse_cap_turns_about_the_bottle_axis():
     # a lying bottle whose cap shows only its upper side as a dozen noisy Gaussians: the
     # cylinder fit and the cap's own PCA are 30 deg off here, the whole tool's long axis is not
