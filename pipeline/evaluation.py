@@ -132,6 +132,13 @@ def eval_fsr(store: Store, scenes, quick: bool, trials: int | None = None,
             row.update(fsr=result["fsr"], hold_rate=result.get("hold_rate"), trials=trials,
                        single_run_success=tr.records["sim"].get("success"),
                        grasp_key=tr.stages["grasp"]["key"][:12])
+            if tr.records["capture"].get("synthetic", True):    # annotations: an upper bound
+                try:
+                    bound = ev.fsr_of_ideal(tr.records["capture"], tr.records["klp"], trials)
+                    row.update(fsr_gt_keypoints=bound["fsr"],
+                               hold_rate_gt_keypoints=bound.get("hold_rate"))
+                except (KeyError, StopIteration) as exc:      # no annotation for this task
+                    row.update(fsr_gt_keypoints=None, gt_error=f"no ground truth: {exc}")
         rows.append(row)
     return {"rows": rows, "trials": trials}
 
@@ -203,6 +210,8 @@ def lsr_cli(scenes=None, quick=False, store_path=None, overrides=()) -> dict:
 def fsr_cli(scenes=None, quick=False, store_path=None, overrides=()) -> dict:
     result = eval_fsr(_store(store_path), scenes, quick, overrides=tuple(overrides))
     result["lines"] = [f"{r['scene']:12s} {r['tool']:12s} {r['kappa']:6s} FSR {r['fsr']:.2f}"
+                       + (f"  (ground-truth keypoints {r['fsr_gt_keypoints']:.2f})"
+                          if r.get("fsr_gt_keypoints") is not None else "")
                        + (f"  ({r['error']})" if r.get("error") else "") for r in result["rows"]]
     return result
 
@@ -297,9 +306,14 @@ def evaluate_all(store_path=None, scenes=None, quick=False, out: Path | None = N
     fsr = eval_fsr(store, scenes, quick)
     sections.append("## Functional success rate (FSR) of the pipeline's own grasps\n\nCommand: "
                     f"`blada eval fsr{flag}` ({fsr['trials']} randomised trials per task: object "
-                    "pose jitter, friction 0.5-1.0)\n\n" + ev.markdown_table(fsr["rows"], [
+                    "pose jitter, friction 0.5-1.0). Upper bound: the same trials with the grasp "
+                    "built from the ground-truth keypoint and local frame of the part in the "
+                    "same scene and the same sextuple (`stages.hand.fsr_cases.ideal_keypoint`)."
+                    "\n\n" + ev.markdown_table(fsr["rows"], [
                         ("scene", "scene"), ("tool", "tool"), ("kappa", "kappa"),
                         ("fsr", "FSR"), ("hold_rate", "hold rate"),
+                        ("fsr_gt_keypoints", "FSR, ground-truth keypoints"),
+                        ("hold_rate_gt_keypoints", "hold rate, ground-truth keypoints"),
                         ("single_run_success", "sim stage verdict"), ("grasp_key", "grasp key"),
                         ("error", "error")]))
     sections.append(f"\nTotal evaluation time: {time.perf_counter() - started:.0f} s.\n")

@@ -55,6 +55,19 @@ def fsr_of_grasp(capture_record: dict, tool: str, grasp_record: dict, trials: in
     return evaluate_fsr(objects, tool, grasp_record, trials=trials, seed=seed)
 
 
+def fsr_of_ideal(capture_record: dict, klp_record: dict, trials: int, seed: int = 0) -> dict:
+    """Upper bound of a task's FSR: the same trials (seed, jitter, friction) with the grasp
+    built from the ground-truth keypoint and local frame of the task's part in the same scene
+    (stages.hand.fsr_cases.scene_ideal_grasp) and the pipeline's own sextuple, so that only the
+    localisation differs from fsr_of_grasp."""
+    from stages.hand.execute import evaluate_fsr
+    from stages.hand.fsr_cases import scene_ideal_grasp
+
+    objects = capture_record["objects"]
+    grasp = scene_ideal_grasp(objects, klp_record["tool"], klp_record)
+    return evaluate_fsr(objects, klp_record["tool"], grasp, trials=trials, seed=seed)
+
+
 def markdown_table(rows: list[dict], columns: list[tuple[str, str]]) -> str:
     """rows of dicts -> a markdown table with (key, header) columns; floats to 3 places."""
     def cell(v):

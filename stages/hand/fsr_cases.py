@@ -107,8 +107,8 @@ def ideal_keypoint(kappa: str, tool: str, tau: str, part: str, world_from_object
     tool), y = any tangent. click: p1 = button anchor, z = its press direction, y = the tool's
     long axis (handle_axis) toward the tool's centre. hold: p1 on the part's surface where the
     functional fingertip lands; a lying part is taken from above (z = down, y = its axis), a
-    standing one from behind (z = the tool's forward axis, or world +x, made orthogonal to its
-    axis; y = the axis, up).
+    standing one from behind (z = the tool's forward axis, or the object's x, made orthogonal
+    to its axis; y = the axis, up).
     """
     from stages.scene.objects import get_object
 
@@ -137,9 +137,10 @@ def ideal_keypoint(kappa: str, tool: str, tau: str, part: str, world_from_object
         centre = pts.mean(0)
         axis = _unit(frames["handle_axis"])
         if abs(axis @ up) >= STANDING_COS:
-            # standing: from the side, palm behind the tool (toward its forward axis; world +x
-            # for a round one)
-            z = _ortho(frames.get("forward_axis", np.array([1.0, 0.0, 0.0])), axis)
+            # standing: from the side, palm behind the tool (toward its forward axis; the
+            # object's own x for a bottle: the bleach-type bottle's broad section, the side
+            # its hold was calibrated on)
+            z = _ortho(frames.get("forward_axis", R @ np.array([1.0, 0.0, 0.0])), axis)
             y = axis if axis @ up > 0 else -axis
             rel = pts - centre
             depth = rel @ z
@@ -170,6 +171,20 @@ def combination_case(kappa: str, tool: str) -> tuple[list[dict], str, dict, None
     grasp.update(g_t=entry.g_t, g_f=entry.g_f, g_r=entry.g_r, g_a=entry.g_a, tau=entry.tau)
     scene = [{"name": tool, "world_from_object": pose, "fixed": (kappa, tool) in FIXED_FOR}]
     return scene, tool, grasp, None
+
+
+def scene_ideal_grasp(objects: list[dict], tool: str, sextuple: dict) -> dict:
+    """The ground-truth-keypoint grasp (ideal_keypoint, the grasp type's template) of a task
+    in a scene: objects as in the capture record, sextuple with g_a, g_t, g_f, g_r, tau and
+    kappa (the klp record's keys). Same record keys as the grasp stage's."""
+    obj = next(o for o in objects if o["name"] == tool)
+    p1, frame = ideal_keypoint(sextuple["kappa"], tool, sextuple["tau"], sextuple["g_a"],
+                               np.asarray(obj["world_from_object"], dtype=np.float64))
+    grasp = grasp_from_keypoint(p1, frame, sextuple["g_a"], sextuple["kappa"],
+                                grasp_type=sextuple["g_t"], finger=sextuple["g_r"],
+                                force=sextuple["g_f"])
+    grasp.update({k: sextuple[k] for k in ("g_t", "g_f", "g_r", "g_a", "tau")})
+    return grasp
 
 
 def evaluate_fsr_cases(combinations=COMBINATIONS, *, trials: int = 20, seed: int = 0,

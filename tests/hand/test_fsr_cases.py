@@ -43,3 +43,23 @@ def test_grasp_stage_record_keys_give_the_same_hand_pose():
     assert np.allclose(hand_base_pose(record), hand_base_pose(grasp))
     with pytest.raises(ValueError, match="grasp_type"):
         normalise_grasp({"R": grasp["R"], "T": grasp["T"]})
+
+
+def test_scene_ideal_grasp_turns_with_the_object():
+    """The ground-truth-keypoint grasp of eval fsr's upper bound, for a standing bottle turned
+    by 40 deg about the vertical: the case pose's grasp turned with it (the round-section
+    default approach is the object's own x, the side its hold was calibrated on)."""
+    from stages.hand.fsr_cases import scene_ideal_grasp
+
+    objects, tool, case_grasp, _ = combination_case("hold", "bottle")
+    entry = load_kb().entries["hold_bottle"]
+    sextuple = {"kappa": "hold", "tau": entry.tau, "g_a": entry.g_a, "g_t": entry.g_t,
+                "g_f": entry.g_f, "g_r": entry.g_r}
+    a = np.radians(40.0)
+    turn = np.eye(4)
+    turn[:3, :3] = [[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]]
+    turned = [dict(objects[0], world_from_object=turn @ np.asarray(objects[0]["world_from_object"]))]
+    grasp = scene_ideal_grasp(turned, tool, sextuple)
+    np.testing.assert_allclose(grasp["R"], turn[:3, :3] @ np.asarray(case_grasp["R"]), atol=1e-9)
+    np.testing.assert_allclose(grasp["T"], turn[:3, :3] @ np.asarray(case_grasp["T"]), atol=1e-9)
+    assert (grasp["g_t"], grasp["g_a"]) == (entry.g_t, entry.g_a)
