@@ -44,8 +44,9 @@ def clear_template(p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
                    table_clearance_m: float = 0.0) -> dict:
     """The frame turned about its own x axis through p1 by the smallest multiple of step_deg
     (up to max_tilt_deg, either sign) whose p2 and p3 lie at most clearance_m inside the tool
-    and at least table_clearance_m above the table top (z = 0 of the table frame); unturned
-    when none does or when max_tilt_deg is 0.
+    and at least table_clearance_m above the table top (z = 0 of the table frame); when no
+    turn meets both, the smallest that meets the first; unturned when none does or when
+    max_tilt_deg is 0.
 
     p1 [3] m; rot [3, 3] columns x y z; tool_points [N, 3] m. Returns {"rot", "p2", "p3",
     "tilt_deg", "depth_m" (deepest of p2, p3 inside the tool after), "depth_before_m",
@@ -70,9 +71,13 @@ def clear_template(p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
     out = result(0.0, turned, p2, p3, before, short, before)
     if (before <= clearance_m and short <= 0.0) or max_tilt_deg <= 0 or step_deg <= 0:
         return out
-    for k in range(1, int(max_tilt_deg // step_deg) + 1):
-        for angle in (k * step_deg, -k * step_deg):
-            turned, p2, p3, depth, short = placed(angle)
-            if depth <= clearance_m and short <= 0.0:
+    angles = [a for k in range(1, int(max_tilt_deg // step_deg) + 1)
+              for a in (k * step_deg, -k * step_deg)]
+    tried = [(a, *placed(a)) for a in angles]
+    # both constraints if a turn meets them, else the tool's alone (a low hold on a raked
+    # grip cannot lift the little finger off the table within the turn allowed)
+    for wanted in (lambda d, s: d <= clearance_m and s <= 0.0, lambda d, s: d <= clearance_m):
+        for angle, turned, p2, p3, depth, short in tried:
+            if wanted(depth, short):
                 return result(angle, turned, p2, p3, depth, short, before)
     return out

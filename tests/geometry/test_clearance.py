@@ -73,3 +73,17 @@ def test_turn_lifts_the_palm_heel_off_the_table():
     assert np.allclose(out["rot"][:, 0], rot[:, 0])
     tool_only = clear_template(p1, rot, tmpl, pts, max_tilt_deg=30)   # clears the cone only
     assert abs(tool_only["tilt_deg"]) < abs(out["tilt_deg"]) and tool_only["p3"][2] < 0.02
+
+
+def test_the_tool_comes_first_when_the_table_cannot_be_cleared():
+    """p1 so low that no turn lifts p2 and p3 2 cm off the table: the template still turns
+    the little finger point out of the tool, as without a table clearance."""
+    pts = _cone()
+    p1 = np.array([-0.03, 0.0, 0.10])
+    z, y = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
+    rot = np.column_stack([np.cross(y, z), y, z])
+    tmpl = HandTemplate.from_sides(0.08, 0.10, 0.1334)    # A1 ~ 95 deg: p2 8 cm below p1
+    alone = clear_template(p1, rot, tmpl, pts, max_tilt_deg=20)
+    both = clear_template(p1, rot, tmpl, pts, max_tilt_deg=20, table_clearance_m=0.5)
+    assert both["tilt_deg"] == alone["tilt_deg"] != 0 and both["depth_m"] <= 0.002
+    assert both["table_short_m"] > 0
