@@ -10,9 +10,9 @@ the tool (z points from p1 into the tool) and results are deterministic:
 | hold, rod      | gravity (-table z), p1 moved to the | rod axis (line fit of the part);      |
 |                | part's top above it; radial if the  | upward if the rod stands              |
 |                | rod stands (axis < 45 deg from up)  |                                       |
-| hold, handle   | radial, from p1 to the handle axis; | handle axis (cylinder fit of the part)|
-|                | a standing rod or handle first moves|                                       |
-|                | p1 to its middle height, on its back|                                       |
+| hold, handle   | radial, from p1 to the handle axis; | handle axis (cylinder fit of the part;|
+|                | a standing rod or handle first moves| standing: the line through the centres|
+|                | p1 to its middle height, on its back| of slices across it)                  |
 |                | (flat: the narrow end away from the |                                       |
 |                | rest of the tool; round: opposite it|                                       |
 | hold, knob     | surface normal at p1, inward        | tangential: major in-plane part axis  |
@@ -207,21 +207,54 @@ ELONGATED_RATIO = 2.0
 the RANSAC line of the rod fit; otherwise a RANSAC cylinder gives the axis."""
 
 
-def _handle_fit(points: np.ndarray, params: FrameFitParams,
-                notes: dict) -> tuple[np.ndarray, np.ndarray, float]:
-    """(axis [3], a point on the axis [3], radius m) of a handle-like point set."""
+def _handle_fit(points: np.ndarray, params: FrameFitParams, notes: dict,
+                up: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+    """(axis [3], a point on the axis [3], radius m) of a handle-like point set. With ``up``
+    given, an axis within 45 degrees of it (a standing grip) is refitted through the
+    centroids of slices across it (_slice_axis)."""
     spread = pca(points)
     if spread.variances[0] > ELONGATED_RATIO * spread.variances[1]:
-        axis = _rod_axis(points, params)
-        centre = spread.centroid
-        radius = float(np.median(np.linalg.norm(
-            (points - centre) - np.outer((points - centre) @ axis, axis), axis=1)))
-        notes.update(handle_fit="line", radius_m=radius)
-        return axis, centre, radius
-    cyl = fit_cylinder_ransac(points, threshold_m=params.cylinder_threshold_m,
-                              iterations=params.iterations, seed=params.seed)
-    notes.update(handle_fit="cylinder", radius_m=cyl.radius_m, cylinder_inliers=len(cyl.inliers))
-    return cyl.axis, cyl.point, cyl.radius_m
+        axis, centre = _rod_axis(points, params), spread.centroid
+        fit = "line"
+    else:
+        cyl = fit_cylinder_ransac(points, threshold_m=params.cylinder_threshold_m,
+                                  iterations=params.iterations, seed=params.seed)
+        notes.update(cylinder_inliers=len(cyl.inliers))
+        if up is None or abs(cyl.axis @ up) <= STANDING_ROD_COS:
+            notes.update(handle_fit="cylinder", radius_m=cyl.radius_m)
+            return cyl.axis, cyl.point, cyl.radius_m
+        axis, centre, fit = cyl.axis, cyl.point, "cylinder"
+    if up is not None and abs(axis @ up) > STANDING_ROD_COS:
+        sliced = _slice_axis(points, axis)
+        if sliced is not None:
+            (axis, centre), fit = sliced, fit + "+slices"
+    radius = float(np.median(np.linalg.norm(
+        (points - centre) - np.outer((points - centre) @ axis, axis), axis=1)))
+    notes.update(handle_fit=fit, radius_m=radius)
+    return axis, centre, radius
+
+
+SLICES = 6
+"""Slices across a standing grip (between the 5th and 95th percentiles along its first axis)
+whose centroids _slice_axis fits a line through."""
+
+
+def _slice_axis(points: np.ndarray, axis: np.ndarray, min_points: int = 5
+                ) -> tuple[np.ndarray, np.ndarray] | None:
+    """(axis [3] signed like the given one, its centroid [3]) of the line through the
+    centroids of SLICES slices across ``axis``; None with fewer than 3 slices of min_points.
+    A grip's Gaussians are a flattened, unevenly seen shell: one line through all of them
+    leans toward where the surface is densest (the default drill's grip: 8.5 deg off the
+    mesh's axis; the slice centres: 3.4 deg), the slices' centres follow its middle."""
+    along = points @ axis
+    edges = np.linspace(*np.percentile(along, [5, 95]), SLICES + 1)
+    members = [(along >= a) & (along < b) for a, b in zip(edges[:-1], edges[1:])]
+    centres = [points[m].mean(axis=0) for m in members if m.sum() >= min_points]
+    if len(centres) < 3:
+        return None
+    centres = np.asarray(centres)
+    line = pca(centres).axes[0]
+    return (line if line @ axis >= 0 else -line), centres.mean(axis=0)
 
 
 def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, radius_m: float) -> np.ndarray:
@@ -377,7 +410,7 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
             p1 = _top_above(part_points, p1, up, params.neighbourhood_m / 2)
     elif z_rule in ("radial", "radial_tool"):
         source = part_points if z_rule == "radial" else local
-        axis, centre, radius = _handle_fit(source, p, notes)
+        axis, centre, radius = _handle_fit(source, p, notes, up)
         if (kappa == "hold" and params.hold_from_behind and abs(axis @ up) > STANDING_ROD_COS):
             p1, notes["behind_rule"] = _behind(part_points, object_points, p1, axis, centre,
                                                up, params.neighbourhood_m / 2)
@@ -445,7 +478,7 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
         else:
             y = _deterministic_sign(y)
     elif y_rule == "handle_axis":
-        y, _, _ = _handle_fit(part_points, p, {})
+        y, _, _ = _handle_fit(part_points, p, {}, up)
         y = _oriented(y, c_obj - c_part) if np.linalg.norm(c_obj - c_part) > 1e-3 \
             else _deterministic_sign(y)
     elif y_rule == "handle_axis_up":

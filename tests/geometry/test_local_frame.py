@@ -202,6 +202,31 @@ def test_hold_from_behind_stays_on_the_grips_surface():
     assert fitted.p1[0] < -0.012                                 # round at the back
 
 
+def test_standing_grip_axis_follows_the_centres_of_its_slices():
+    """A grip raked 17 deg whose part set also holds the top of a foot flaring forward (as the
+    default drill's field does): one line through all the points leans with the foot (~25 deg
+    off); the hold's y, fitted through the centres of slices across the grip, leans less
+    (~16 deg). A lying grip keeps its line fit."""
+    from stages.geometry.local_frame import FrameFitParams, _handle_fit
+
+    rng = np.random.default_rng(0)
+    axis = np.array([np.sin(np.radians(17)), 0.0, np.cos(np.radians(17))])
+    grip = synthetic.cylinder_surface(rng, [0.0, 0.0, 0.065], axis, 0.018, 0.10, caps=False)
+    foot = synthetic.box_surface(rng, [0.02, 0.0, 0.006], np.eye(3), [0.04, 0.045, 0.012])
+    body = synthetic.box_surface(rng, [0.08, 0.0, 0.15], np.eye(3), [0.16, 0.05, 0.05])
+    part = np.vstack([grip, foot])
+    line = _deg(_handle_fit(part, FrameFitParams(), {})[0], axis)
+    fitted = local_frame("hold", "handle", np.vstack([part, body]), part,
+                         np.array([0.0, 0.018, 0.065]))
+    y = fitted.world_from_local[:, 1]
+    y_err = min(_deg(y, axis), _deg(-y, axis))
+    assert line > 20 and y_err < line - 6, (line, y_err)
+    assert fitted.notes["handle_fit"].endswith("+slices")
+    lying = synthetic.cylinder_surface(rng, [0.0, 0.0, 0.02], [1.0, 0, 0], 0.015, 0.12)
+    flat = local_frame("hold", "handle", lying, lying, np.array([0.0, 0.0, 0.035]))
+    assert "slices" not in flat.notes["handle_fit"]
+
+
 def _flat_bottle(rng, head_offset_m: float):
     """A standing bottle body of elliptic cross-section (10 x 6.7 cm, major axis along world
     x after a 0.5 rad yaw), 20 cm tall, with a small head on top offset along the major axis."""
