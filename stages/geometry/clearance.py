@@ -10,9 +10,8 @@ raked grip approaches from below and put the palm heel at the table top.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
-
 from stages.geometry.keypoints import HandTemplate, template_keypoints
+from stages.geometry.primitives import convex_hull_depths
 
 
 def local_hull_depth(points: np.ndarray, query: np.ndarray, radius_m: float = 0.05,
@@ -25,12 +24,8 @@ def local_hull_depth(points: np.ndarray, query: np.ndarray, radius_m: float = 0.
     near = points[np.linalg.norm(points - query, axis=1) < radius_m]
     if len(near) < min_points:
         return 0.0
-    try:
-        hull = ConvexHull(near)
-    except QhullError:                      # flat or degenerate neighbourhood: no solid
-        return 0.0
-    signed = hull.equations @ np.append(query, 1.0)     # <= 0 inside every face
-    return float(-signed.max()) if np.all(signed <= 0.0) else 0.0
+    depth = convex_hull_depths(near, query[None, :])   # None: flat neighbourhood, no solid
+    return 0.0 if depth is None else max(0.0, float(depth[0]))
 
 
 def _about_x(angle_rad: float) -> np.ndarray:

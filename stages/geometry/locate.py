@@ -11,9 +11,9 @@ from dataclasses import dataclass
 from typing import Callable, Union
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
 from stages.geometry.clustering import ClusterScore, clusters_by_confidence, snap_to_nearest
+from stages.geometry.primitives import convex_hull_depths
 from stages.geometry.relevance import (cosines, minmax_normalise, relevance,
                                        relevance_of_cosines)
 
@@ -69,12 +69,8 @@ def surface_index(points: np.ndarray, surface_m: float) -> np.ndarray:
     everything = np.arange(len(points))
     if surface_m <= 0 or len(points) < 5:
         return everything
-    try:
-        hull = ConvexHull(points)
-    except QhullError:
-        return everything
-    depth = -(points @ hull.equations[:, :3].T + hull.equations[:, 3]).max(axis=1)
-    return np.flatnonzero(depth <= surface_m)
+    depth = convex_hull_depths(points, points)
+    return everything if depth is None else np.flatnonzero(depth <= surface_m)
 
 
 def neighbourhood_mean(points: np.ndarray, values: np.ndarray, k: int) -> np.ndarray:

@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
+from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 
 def unit(v: np.ndarray) -> np.ndarray:
@@ -201,3 +201,15 @@ def fit_line_ransac(points: np.ndarray, threshold_m: float = 0.01, iterations: i
             best = inliers
     fit = pca(points[best] if len(best) >= 2 else points)
     return fit.axes[0], fit.centroid, best
+
+
+def convex_hull_depths(hull_points: np.ndarray, queries: np.ndarray) -> np.ndarray | None:
+    """Depth (m) of each query point [M, 3] inside the convex hull of hull_points [N, 3]:
+    the distance to the nearest face plane, positive inside, negative outside. None when
+    the hull is degenerate (flat or too few points)."""
+    try:
+        hull = ConvexHull(np.asarray(hull_points, dtype=np.float64))
+    except QhullError:
+        return None
+    queries = np.asarray(queries, dtype=np.float64)
+    return -(queries @ hull.equations[:, :3].T + hull.equations[:, 3]).max(axis=1)
