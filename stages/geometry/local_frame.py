@@ -245,7 +245,7 @@ def _slice_axis(points: np.ndarray, axis: np.ndarray, min_points: int = 5
     centroids of SLICES slices across ``axis``; None with fewer than 3 slices of min_points.
     A grip's Gaussians are a flattened, unevenly seen shell: one line through all of them
     leans toward where the surface is densest (the default drill's grip: 8.5 deg off the
-    mesh's axis; the slice centres: 3.4 deg), the slices' centres follow its middle."""
+    mesh's axis; through the slice centres: 4.7 deg), the slices' centres follow its middle."""
     along = points @ axis
     edges = np.linspace(*np.percentile(along, [5, 95]), SLICES + 1)
     members = [(along >= a) & (along < b) for a, b in zip(edges[:-1], edges[1:])]
