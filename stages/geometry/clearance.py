@@ -68,9 +68,10 @@ def clear_template(p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
         return out
     angles = [a for k in range(1, int(max_tilt_deg // step_deg) + 1)
               for a in (k * step_deg, -k * step_deg)]
-    tried = [(a, *placed(a)) for a in angles]
+    tried = [(0.0, turned, p2, p3, before, short)] + [(a, *placed(a)) for a in angles]
     # both constraints if a turn meets them, else the tool's alone (a low hold on a raked
-    # grip cannot lift the little finger off the table within the turn allowed)
+    # grip cannot lift the little finger off the table within the turn allowed), unturned
+    # when the template already clears the tool
     for wanted in (lambda d, s: d <= clearance_m and s <= 0.0, lambda d, s: d <= clearance_m):
         for angle, turned, p2, p3, depth, short in tried:
             if wanted(depth, short):

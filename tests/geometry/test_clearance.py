@@ -87,3 +87,7 @@ def test_the_tool_comes_first_when_the_table_cannot_be_cleared():
     both = clear_template(p1, rot, tmpl, pts, max_tilt_deg=20, table_clearance_m=0.5)
     assert both["tilt_deg"] == alone["tilt_deg"] != 0 and both["depth_m"] <= 0.002
     assert both["table_short_m"] > 0
+    # clear of the tool already, but too low for the table: no turn for nothing
+    far = clear_template(p1 - np.array([0.03, 0.0, 0.0]), rot, tmpl, pts, max_tilt_deg=20,
+                         table_clearance_m=0.5)
+    assert far["tilt_deg"] == 0 and far["depth_before_m"] == 0.0
