@@ -66,14 +66,15 @@ def clear_template(p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
     out = result(0.0, turned, p2, p3, before, short, before)
     if (before <= clearance_m and short <= 0.0) or max_tilt_deg <= 0 or step_deg <= 0:
         return out
-    angles = [a for k in range(1, int(max_tilt_deg // step_deg) + 1)
-              for a in (k * step_deg, -k * step_deg)]
-    tried = [(0.0, turned, p2, p3, before, short)] + [(a, *placed(a)) for a in angles]
-    # both constraints if a turn meets them, else the tool's alone (a low hold on a raked
-    # grip cannot lift the little finger off the table within the turn allowed), unturned
-    # when the template already clears the tool
-    for wanted in (lambda d, s: d <= clearance_m and s <= 0.0, lambda d, s: d <= clearance_m):
-        for angle, turned, p2, p3, depth, short in tried:
-            if wanted(depth, short):
-                return result(angle, turned, p2, p3, depth, short, before)
+    tried = [(0.0, turned, p2, p3, before, short)]
+    for k in range(1, int(max_tilt_deg // step_deg) + 1):
+        for angle in (k * step_deg, -k * step_deg):
+            tried.append((angle, *placed(angle)))
+            if tried[-1][4] <= clearance_m and tried[-1][5] <= 0.0:      # both constraints
+                return result(*tried[-1], before)
+    # else the tool's alone (a low hold on a raked grip cannot lift the little finger off the
+    # table within the turn allowed), unturned when the template already clears the tool
+    for angle, turned, p2, p3, depth, short in tried:
+        if depth <= clearance_m:
+            return result(angle, turned, p2, p3, depth, short, before)
     return out

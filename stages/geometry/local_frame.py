@@ -299,7 +299,7 @@ def _behind_direction(part_points: np.ndarray, object_points: np.ndarray, p1: np
     queried = across(p1 - centre)
     gap, _ = cKDTree(part_points).query(object_points)
     rest = object_points[gap > BEHIND_PART_GAP_M]
-    offset = across(rest.mean(axis=0) - centre) if len(rest) >= BEHIND_MIN_REST else 0.0 * axis
+    offset = across(rest.mean(axis=0) - centre) if len(rest) >= BEHIND_MIN_REST else np.zeros(3)
     major, ratio = _section_widths(across(part_points - centre), axis)
     if ratio <= BEHIND_FLAT_RATIO:
         along = float(offset @ major)
@@ -392,6 +392,7 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
     part_points = _subsample(part_points, limit, seed)
     notes: dict = {}
     p = params
+    part_handle_axis = None                     # the radial z rule's fit of the part, reused for y
 
     # ---- z: the approach axis ----
     if z_rule == "gravity":
@@ -411,6 +412,8 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
     elif z_rule in ("radial", "radial_tool"):
         source = part_points if z_rule == "radial" else local
         axis, centre, radius = _handle_fit(source, p, notes, up)
+        if z_rule == "radial":
+            part_handle_axis = axis
         if (kappa == "hold" and params.hold_from_behind and abs(axis @ up) > STANDING_ROD_COS):
             p1, notes["behind_rule"] = _behind(part_points, object_points, p1, axis, centre,
                                                up, params.neighbourhood_m / 2)
@@ -478,7 +481,8 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
         else:
             y = _deterministic_sign(y)
     elif y_rule == "handle_axis":
-        y, _, _ = _handle_fit(part_points, p, {}, up)
+        y = part_handle_axis if part_handle_axis is not None else _handle_fit(
+            part_points, p, {}, up)[0]
         y = _oriented(y, c_obj - c_part) if np.linalg.norm(c_obj - c_part) > 1e-3 \
             else _deterministic_sign(y)
     elif y_rule == "handle_axis_up":
