@@ -20,6 +20,9 @@ from stages.hand.templates import (PAD_OF_FINGER, TEMPLATES_YAML, frame_from_poi
                                    template_from_points)
 
 SETTLE_S = 1.5
+# Keys of a template that come from stages/hand/calibrate.py (placements measured on objects),
+# not from this measurement: carried over from the existing file.
+CALIBRATION_KEYS = ("placement_offset", "calibrated", "calibrated_parts")
 
 
 def posture_points(model: mujoco.MjModel, targets: np.ndarray) -> dict[str, np.ndarray]:
@@ -52,17 +55,23 @@ def measure(grasp_type: str, model: mujoco.MjModel | None = None) -> dict:
     return out
 
 
+def keep_calibrations(measured: dict, old: dict) -> dict:
+    """measured {finger: template} of one grasp type with the CALIBRATION_KEYS of the old
+    {finger: template} carried over (a re-measurement must not drop placements)."""
+    for finger, t in measured.items():
+        for key in CALIBRATION_KEYS:
+            kept = old.get(finger, {}).get(key)
+            if kept is not None:
+                t[key] = kept
+    return measured
+
+
 def main() -> None:
     old = yaml.safe_load(TEMPLATES_YAML.read_text())["templates"] if TEMPLATES_YAML.exists() else {}
     model = hand_model()
     templates = {}
     for g in GRASP_TYPES:
-        templates[g] = measure(g, model)
-        for finger, t in templates[g].items():
-            for key in ("placement_offset", "calibrated"):
-                kept = old.get(g, {}).get(finger, {}).get(key)
-                if kept is not None:
-                    t[key] = kept
+        templates[g] = keep_calibrations(measure(g, model), old.get(g, {}))
         t = templates[g]["index_finger"]
         print(f"{g}: L12 {t['L12'] * 1000:.1f} L13 {t['L13'] * 1000:.1f} "
               f"L23 {t['L23'] * 1000:.1f} mm, A1 {np.degrees(t['A1']):.1f} deg (index)")

@@ -90,3 +90,30 @@ def test_templates_differ_by_functional_finger_and_are_hand_sized():
     for g in GRASP_TYPES:
         t = hand_template(g, "index_finger")
         assert 0.03 < t["L12"] < 0.2 and 0.03 < t["L13"] < 0.2
+
+
+def test_remeasuring_a_template_keeps_its_object_calibrations():
+    # grasptype_1's spray-trigger placement lives in calibrated_parts; a re-measurement of the
+    # posture must carry it over with the type's general calibration
+    from stages.hand.measure_templates import keep_calibrations
+    from stages.hand.templates import load_templates
+
+    stored = load_templates()["grasptype_1"]
+    assert "spray_bottle_button" in stored["index_finger"]["calibrated_parts"]
+    measured = {finger: {"L12": t["L12"]} for finger, t in stored.items()}
+    merged = keep_calibrations(measured, stored)
+    for finger, t in stored.items():
+        for key in ("calibrated", "calibrated_parts", "placement_offset"):
+            assert merged[finger].get(key) == t.get(key), (finger, key)
+
+
+def test_every_template_is_measured_in_its_grasp_types_library_posture():
+    # data/grasps/templates.yaml must be re-measured (stages.hand.measure_templates, then
+    # stages.hand.calibrate) whenever a posture in data/grasps/library.yaml changes
+    from stages.hand.templates import load_templates
+
+    templates = load_templates()
+    for g in GRASP_TYPES:
+        J = f2f(g, "strong")[0]
+        for finger, t in templates[g].items():
+            assert np.allclose(t["posture"], J, atol=1e-3), (g, finger, t["posture"], J)
