@@ -12,7 +12,10 @@ actuator ranges): first ``candidates`` random ones around the start, then ``loca
 around the best so far at ``local_scale`` of those ranges. Each is scored on the same
 ``trials`` jittered trials (stages.hand.execute.evaluate_fsr with seed ``trial_seed``: common
 random numbers, so candidates are compared on the same draws). The whole search is
-deterministic for a seed.
+deterministic for a seed. ``--frame-turn-deg D --frame-shift-m S`` err each trial's keypoints
+as the pipeline's frames err (the wrist frame turned about p1 by up to D, p1 moved by up to S
+per axis; the same errors for every candidate), so that the search prefers a placement that
+survives them.
 
 The candidate is executed exactly as the pipeline would execute it once calibrated: the grasp's
 R, T (from the ideal keypoints) stay, and the candidate's wrist_from_hand_base is put in place
@@ -64,6 +67,14 @@ class SearchParams:
     """Ranges of the local candidates as a fraction of the random ones."""
     search_joints: bool = True
     """Also vary J (False: J stays the start's)."""
+    frame_turn_deg: float = 0.0
+    """> 0: every trial also gets its own error of the keypoints, as the pipeline's frames
+    have (stages.hand.placement_search.frame_errors): the wrist frame turned about p1 by up to
+    this angle (deg, random axis) ..."""
+    frame_shift_m: float = 0.0
+    """... and p1 moved by U(+-frame_shift_m) per world axis (m). The hand follows the erred
+    frame (the candidate's wrist_from_hand_base stays), so the search prefers placements that
+    survive the frame errors. 0, 0: the ideal keypoints in every trial."""
 
 
 @dataclass
@@ -253,16 +264,46 @@ def trial_score(verdict: dict) -> float:
     return score
 
 
+def frame_errors(case: Case, count: int, turn_deg: float, shift_m: float, seed: int
+                 ) -> list[np.ndarray]:
+    """``count`` erred wrist frames world_from_wrist [4, 4] of the case (deterministic for a
+    seed): the ideal one turned about p1 by U(0, turn_deg) about a random axis, then moved with
+    p1 by U(+-shift_m) per world axis."""
+    rng = np.random.default_rng(seed)
+    wrist, p1 = case.world_from_wrist, case.p1
+    out = []
+    for _ in range(count):
+        rot = _rotation(unit(rng.normal(size=3)) * np.radians(turn_deg) * rng.uniform(0, 1))
+        erred = wrist.copy()
+        erred[:3, :3] = rot @ wrist[:3, :3]
+        erred[:3, 3] = p1 + rot @ (wrist[:3, 3] - p1) + rng.uniform(-shift_m, shift_m, 3)
+        out.append(erred)
+    return out
+
+
 def evaluate_placement(case: Case, placement: Placement, trials: int, seed: int,
-                       params: SimExecParams = SimExecParams(render=False)) -> Placement:
-    """``placement`` scored on ``trials`` jittered trials (evaluate_fsr, seed ``seed``)."""
+                       params: SimExecParams = SimExecParams(render=False),
+                       frame_turn_deg: float = 0.0, frame_shift_m: float = 0.0) -> Placement:
+    """``placement`` scored on ``trials`` jittered trials (evaluate_fsr, seed ``seed``); with
+    a frame error (SearchParams.frame_turn_deg, frame_shift_m) trial k runs on the k-th of
+    frame_errors(..., seed), the hand placed relative to that erred wrist frame."""
     grasp = dict(case.grasp, J=np.asarray(placement.J, float).tolist())
     with placement_in_place(case, placement.world_from_hand_base):
-        res = evaluate_fsr(case.objects, case.target, grasp, trials=trials, seed=seed,
-                           params=params, add_object=case.add_object)
-    scores = [trial_score(v) for v in res["per_trial"]]
-    return replace(placement, score=float(np.mean(scores)), fsr=res["fsr"],
-                   hold_rate=res["hold_rate"])
+        if frame_turn_deg <= 0 and frame_shift_m <= 0:
+            verdicts = evaluate_fsr(case.objects, case.target, grasp, trials=trials, seed=seed,
+                                    params=params, add_object=case.add_object)["per_trial"]
+        else:
+            verdicts = []
+            for k, wrist in enumerate(frame_errors(case, trials, frame_turn_deg, frame_shift_m,
+                                                   seed)):
+                erred = dict(grasp, R=wrist[:3, :3].tolist(), T=wrist[:3, 3].tolist())
+                verdicts += evaluate_fsr(case.objects, case.target, erred, trials=1,
+                                         seed=seed + 1000 * (k + 1), params=params,
+                                         add_object=case.add_object)["per_trial"]
+    scores = [trial_score(v) for v in verdicts]
+    return replace(placement, score=float(np.mean(scores)),
+                   fsr=float(np.mean([v["success"] for v in verdicts])),
+                   hold_rate=float(np.mean([v["checks"]["held_2s"] for v in verdicts])))
 
 
 def search(case: Case, starts: list[Placement], params: SearchParams = SearchParams(),
@@ -271,7 +312,12 @@ def search(case: Case, starts: list[Placement], params: SearchParams = SearchPar
     from tqdm import tqdm
 
     rng = np.random.default_rng(params.seed)
-    scored = [evaluate_placement(case, s, params.trials, params.trial_seed) for s in starts]
+    def score(placement: Placement) -> Placement:
+        return evaluate_placement(case, placement, params.trials, params.trial_seed,
+                                  frame_turn_deg=params.frame_turn_deg,
+                                  frame_shift_m=params.frame_shift_m)
+
+    scored = [score(s) for s in starts]
     start = max(scored, key=lambda p: p.score)
     best = start
     history = [p.score for p in scored]
@@ -282,7 +328,7 @@ def search(case: Case, starts: list[Placement], params: SearchParams = SearchPar
         local = k >= params.candidates
         centre = best if local else start
         cand = perturb(case, centre, rng, params, params.local_scale if local else 1.0)
-        cand = evaluate_placement(case, cand, params.trials, params.trial_seed)
+        cand = score(cand)
         history.append(cand.score)
         if cand.score > best.score:
             best = cand
@@ -309,6 +355,11 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--shift-m", type=float, default=SearchParams.shift_m)
     ap.add_argument("--turn-deg", type=float, default=SearchParams.turn_deg)
     ap.add_argument("--joint-rad", type=float, default=SearchParams.joint_rad)
+    ap.add_argument("--frame-turn-deg", type=float, default=SearchParams.frame_turn_deg,
+                    help="each trial's keypoints erred: wrist frame turned about p1 by up to "
+                    "this (deg)")
+    ap.add_argument("--frame-shift-m", type=float, default=SearchParams.frame_shift_m,
+                    help="... and p1 moved by up to this per axis (m)")
     ap.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     args = ap.parse_args(argv)
     case = load_case(args.case)
@@ -324,7 +375,8 @@ def main(argv: list[str] | None = None) -> None:
         starts = [current_placement(case)]
     params = SearchParams(candidates=args.candidates, local=args.local, trials=args.trials,
                           seed=args.seed, trial_seed=args.trial_seed, shift_m=args.shift_m,
-                          turn_deg=args.turn_deg, joint_rad=args.joint_rad)
+                          turn_deg=args.turn_deg, joint_rad=args.joint_rad,
+                          frame_turn_deg=args.frame_turn_deg, frame_shift_m=args.frame_shift_m)
     res = search(case, starts, params)
     print(f"{case.name}: start score {res.start.score:.3f} (fsr {res.start.fsr:.2f}) -> best "
           f"{res.best.score:.3f} (fsr {res.best.fsr:.2f}, held {res.best.hold_rate:.2f}) over "

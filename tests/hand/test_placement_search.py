@@ -93,3 +93,41 @@ def test_power_seeds_face_the_part_and_tilt_about_its_axis(hammer):
     assert np.allclose(palm, approach)
     fingers = -tilted[1].world_from_hand_base[:3, 2]
     assert np.degrees(np.arcsin(fingers @ approach)) == pytest.approx(20.0, abs=1e-6)
+
+
+def test_frame_errors_turn_about_p1_within_their_bounds_and_repeat(hammer):
+    from stages.hand.placement_search import frame_errors
+
+    errs = frame_errors(hammer, 20, 5.0, 0.004, seed=7)
+    assert all(np.array_equal(a, b) for a, b in zip(errs, frame_errors(hammer, 20, 5.0, 0.004, 7)))
+    wrist, p1 = hammer.world_from_wrist, hammer.p1
+    l13 = np.linalg.norm(p1 - wrist[:3, 3])
+    angles = []
+    for e in errs:
+        rot = e[:3, :3] @ wrist[:3, :3].T
+        angles.append(np.degrees(np.arccos(np.clip((np.trace(rot) - 1) / 2, -1, 1))))
+        erred_p1 = e[:3, 3] + e[:3, 2] * l13          # p1 rides on the erred wrist's z
+        assert np.all(np.abs(erred_p1 - p1) <= 0.004 + 1e-9)
+    assert max(angles) <= 5.0 + 1e-6 and max(angles) > 2.0
+    assert all(np.allclose(e, wrist) for e in frame_errors(hammer, 3, 0.0, 0.0, seed=7))
+
+
+def test_a_placement_scored_under_frame_errors_moves_the_hand_with_the_frame(hammer, monkeypatch):
+    import stages.hand.placement_search as ps
+
+    seen = []
+    real = ps.evaluate_fsr
+
+    def spy(objects, target, grasp, **kw):
+        seen.append(hand_base_pose(grasp))
+        return real(objects, target, grasp, **kw)
+
+    monkeypatch.setattr(ps, "evaluate_fsr", spy)
+    start = current_placement(hammer)
+    scored = ps.evaluate_placement(hammer, start, 2, 1, SimExecParams(render=False),
+                                   frame_turn_deg=5.0, frame_shift_m=0.004)
+    assert len(seen) == 2 and 0.0 <= scored.fsr <= 1.0
+    for wrist, pose in zip(ps.frame_errors(hammer, 2, 5.0, 0.004, 1), seen):
+        # the hand keeps the placement's pose relative to each erred wrist frame
+        expected = wrist @ np.linalg.inv(hammer.world_from_wrist) @ start.world_from_hand_base
+        assert np.allclose(pose, expected, atol=1e-9)
