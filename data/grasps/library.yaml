@@ -87,8 +87,9 @@ grasp_types:
     preshape: [1.30, 0.00, 0.00, 0.00, 0.00, 0.00]
     # calibrated with the placement on the library bottle (stages/hand/calibrate.py)
     targets: [1.0063, 0.0492, 0.8634, 1.3062, 1.2244, 1.3398]
-    # the drill's raked grip: calibrated with its own placement (calibrate.py)
-    part_targets: {drill_handle: [0.8366, 0.1049, 1.3032, 1.3339, 1.081, 1.0344]}
+    # the drill's raked grip: calibrated with its own placement (calibrate.py; session 12:
+    # searched on trials with erred keypoints)
+    part_targets: {drill_handle: [0.8589, 0.1403, 1.3001, 1.2907, 0.8926, 0.9761]}
     tighten: [thumb_pitch, index, middle, ring, little]
     press: null
   grasptype_8:

@@ -1293,18 +1293,18 @@ templates:
       calibrated_parts:
         drill_handle:
           wrist_from_hand_base:
-          - - -0.125173
-            - 0.983144
-            - 0.133264
-            - 0.005627
-          - - -0.234159
-            - 0.101251
-            - -0.966912
-            - -0.127566
-          - - -0.964105
-            - -0.152236
-            - 0.217537
-            - 0.121191
+          - - -0.118419
+            - 0.983579
+            - 0.136197
+            - 0.016462
+          - - -0.239987
+            - 0.104746
+            - -0.965109
+            - -0.125393
+          - - -0.963524
+            - -0.146973
+            - 0.223641
+            - 0.121269
           - - 0.0
             - 0.0
             - 0.0
@@ -1316,7 +1316,13 @@ templates:
             trials, trial seeds 1/3, turns 10/6 deg, shifts 12/8 mm, J +-0.25/0.15):
             6/8 held and kept under six gravity directions in the last round; the
             bottle''s grasptype_7 placement did not transfer (0/10). Hand-drill penetration
-            while held ~7 mm (median): the grip is partly squeezed into the hulls'
+            while held ~7 mm (median): the grip is partly squeezed into the hulls.
+            Session 12: a search from that placement on trials with erred keypoints
+            (--candidates 30 --local 30 --trials 16 --seed 0 --trial-seed 3 --shift-m
+            0.012 --turn-deg 10 --joint-rad 0.2 --frame-turn-deg 5 --frame-shift-m
+            0.005): on 50 fresh trials (seeds 11, 21) 32/50 with erred keypoints (before:
+            19/50) and 31/50 with ideal ones (before: 31/50); the hand 1 cm higher
+            on the grip'
   grasptype_8:
     thumb:
       L12: 0.05543

@@ -104,15 +104,20 @@ CALIBRATIONS = {
                   "seeds 1/3, turns 10/6 deg, shifts 12/8 mm, J +-0.25/0.15): 6/8 held and "
                   "kept under six gravity directions in the last round; the bottle's grasptype_7 "
                   "placement did not transfer (0/10). Hand-drill penetration while held ~7 mm "
-                  "(median): the grip is partly squeezed into the hulls",
+                  "(median): the grip is partly squeezed into the hulls. Session 12: a search "
+                  "from that placement on trials with erred keypoints (--candidates 30 --local "
+                  "30 --trials 16 --seed 0 --trial-seed 3 --shift-m 0.012 --turn-deg 10 "
+                  "--joint-rad 0.2 --frame-turn-deg 5 --frame-shift-m 0.005): on 50 fresh "
+                  "trials (seeds 11, 21) 32/50 with erred keypoints (before: 19/50) and 31/50 "
+                  "with ideal ones (before: 31/50); the hand 1 cm higher on the grip",
         "p1": [0.019553, -0.023679, 0.064394],
         # Hold x standing handle (raked 17 deg): z = the drill's forward axis made orthogonal
         # to the handle axis, y = the handle axis (up).
         "local_frame": [[0.0, 0.289382, -0.957214], [-0.999457, 0.031555, 0.00954],
                         [0.032965, 0.956693, 0.289225]],
-        "world_from_hand_base": [[0.886632, 0.430227, -0.169665, 0.011292],
-                                 [-0.247179, 0.130767, -0.960106, -0.1509],
-                                 [-0.390876, 0.893199, 0.222285, 0.076971],
+        "world_from_hand_base": [[0.88803, 0.425315, -0.174659, 0.014353],
+                                 [-0.252785, 0.134324, -0.958153, -0.148385],
+                                 [-0.384055, 0.895022, 0.226797, 0.087287],
                                  [0, 0, 0, 1]],
     },
 }
