@@ -312,6 +312,7 @@ def search(case: Case, starts: list[Placement], params: SearchParams = SearchPar
     from tqdm import tqdm
 
     rng = np.random.default_rng(params.seed)
+
     def score(placement: Placement) -> Placement:
         return evaluate_placement(case, placement, params.trials, params.trial_seed,
                                   frame_turn_deg=params.frame_turn_deg,
