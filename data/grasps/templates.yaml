@@ -1323,32 +1323,6 @@ templates:
             0.005): on 50 fresh trials (seeds 11, 21) 32/50 with erred keypoints (before:
             19/50) and 31/50 with ideal ones (before: 31/50); the hand 1 cm higher
             on the grip'
-        spray_bottle_body:
-          wrist_from_hand_base:
-          - - -0.063701
-            - 0.995507
-            - 0.070058
-            - -0.043395
-          - - -0.03853
-            - 0.067694
-            - -0.996961
-            - -0.138076
-          - - -0.997225
-            - -0.066207
-            - 0.034044
-            - 0.096343
-          - - 0.0
-            - 0.0
-            - 0.0
-            - 1.0
-          source: 'library spray bottle (YCB 022_windex_bottle) upright at the origin,
-            ideal hold keypoint on the body''s back, from behind (z = the sprayer''s
-            forward axis) (combination_case(''hold'', ''spray_bottle'')); stages.hand.placement_search
-            from the bottle''s grasptype_7 placement on trials with erred keypoints
-            (--candidates 30 --local 30 --trials 16 --seed 0 --trial-seed 3 --shift-m
-            0.012 --turn-deg 10 --joint-rad 0.2 --frame-turn-deg 5 --frame-shift-m
-            0.005): on 50 fresh trials (seeds 11, 21) 26/50 with ideal keypoints (the
-            bottle''s placement: 13/50) and 16/50 with erred ones (16/50)'
   grasptype_8:
     thumb:
       L12: 0.05543

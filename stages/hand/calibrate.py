@@ -120,25 +120,6 @@ CALIBRATIONS = {
                                  [-0.384055, 0.895022, 0.226797, 0.087287],
                                  [0, 0, 0, 1]],
     },
-    ("grasptype_7", "none", "spray_bottle_body"): {
-        "source": "library spray bottle (YCB 022_windex_bottle) upright at the origin, ideal "
-                  "hold keypoint on the body's back, from behind (z = the sprayer's forward axis) "
-                  "(combination_case('hold', 'spray_bottle')); stages.hand.placement_search from "
-                  "the bottle's grasptype_7 placement on trials with erred keypoints "
-                  "(--candidates 30 --local 30 --trials 16 --seed 0 --trial-seed 3 --shift-m "
-                  "0.012 --turn-deg 10 --joint-rad 0.2 --frame-turn-deg 5 --frame-shift-m "
-                  "0.005): on 50 fresh trials (seeds 11, 21) 26/50 with ideal keypoints (the "
-                  "bottle's placement: 13/50) and 16/50 with erred ones (16/50)",
-        "p1": [0.010852, -0.026925, 0.099692],
-        # Hold x standing body, from behind: z = the forward axis made orthogonal to the
-        # body's axis, y = that axis (up).
-        "local_frame": [[-0.999586, -0.028655, -0.002773], [-0.0, -0.096316, 0.995351],
-                        [-0.028789, 0.994938, 0.096276]],
-        "world_from_hand_base": [[-0.033923, 0.039323, -0.99865, -0.125883],
-                                 [-0.986453, -0.161782, 0.027138, -0.037195],
-                                 [-0.160497, 0.986043, 0.04428, 0.051144],
-                                 [0, 0, 0, 1]],
-    },
 }
 
 
