@@ -77,6 +77,8 @@ splat:  # read by stage `splat` (stages.splat)
   weight_part: 1.0  # Weight of the part-level feature head (L_part).
   weight_background: 0.5  # Background constraint of the distilled features: weight of the squared decoded norm where a head's teacher map is zero (and of (norm - 1)^2 where it is a unit vector), relative to that head's cosine loss; 0 = cosine on covered pixels only.
   background_penalty: squared_norm  # Penalty of the decoded feature where the teacher is zero: its squared norm, or its norm (whose pull does not fade near zero).
+  feature_gate: true  # Give every Gaussian a feature gate sigmoid(g_i) in [0, 1], composited like its latent, that scales the decoded object and part features: the table and empty space can then carry features that are really zero, as the teacher's are outside every mask, rather than a small decoded norm whose relevance is still high (docs/results/splat.md, session 13).
+  weight_gate: 0.5  # Weight of the gate's binary cross-entropy against the teacher's coverage (cells with an object or part feature), relative to a head's cosine loss.
   lambda_dense: 0.5  # Weight lambda of the dense backbone (DINO-like) feature head (L_dense).
   lambda_dssim: 0.2  # Share of D-SSIM in the colour loss (3DGS: 0.2).
   background: 0.0  # Grey level (0..1) composited behind the Gaussians.
@@ -86,6 +88,7 @@ splat:  # read by stage `splat` (stages.splat)
   lr_opacity: 0.05  # Learning rate of the opacity logits.
   lr_colors: 0.01  # Learning rate of the colour logits (colour = sigmoid(logit)).
   lr_latents: 0.005  # Learning rate of the latents.
+  lr_feature_gate: 0.05  # Learning rate of the feature-gate logits (as fast as the opacities': a gate must reach the saturated ends, about +-7, within the run).
   lr_decoder: 0.001  # Learning rate of the decoder MLP.
   init_opacity: 0.1  # Opacity of every initial Gaussian.
   depth_init_points: 20000  # Points back-projected from the depth maps (if given) and added to the SfM points.

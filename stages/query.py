@@ -147,13 +147,18 @@ def factorised_heads(latents: np.ndarray, weights: dict[str, np.ndarray]
     factorised (LinearHeadFeatures), or None when the weights have any other layout.
 
     This mirrors stages.splatting.train.decode_features for that layout; a test checks that
-    both give the same features, so a change of the decoder shows up there.
+    both give the same features, so a change of the decoder shows up there. A feature-gate
+    column (split_gate) is dropped: the gate is a positive scale of a row, and relevance
+    compares rows by cosine only.
     """
+    from stages.splatting.train import split_gate
+
     heads = {k.split(".")[1] for k in weights if k.startswith("heads.")}
     expected = {"hidden.weight", "hidden.bias"} | {f"heads.{h}.{p}" for h in heads
                                                     for p in ("weight", "bias")}
     if set(weights) != expected:
         return None
+    latents, _gate = split_gate(latents, weights["hidden.weight"].shape[1])
     hidden = np.maximum(latents @ weights["hidden.weight"].T + weights["hidden.bias"], 0.0)
     return {h: LinearHeadFeatures(hidden, weights[f"heads.{h}.weight"], weights[f"heads.{h}.bias"])
             for h in heads}

@@ -39,6 +39,14 @@ class SplatParams:
     background_penalty: Literal["squared_norm", "norm"] = "squared_norm"
     """Penalty of the decoded feature where the teacher is zero: its squared norm, or its
     norm (whose pull does not fade near zero)."""
+    feature_gate: bool = True
+    """Give every Gaussian a feature gate sigmoid(g_i) in [0, 1], composited like its latent,
+    that scales the decoded object and part features: the table and empty space can then
+    carry features that are really zero, as the teacher's are outside every mask, rather than
+    a small decoded norm whose relevance is still high (docs/results/splat.md, session 13)."""
+    weight_gate: float = 0.5
+    """Weight of the gate's binary cross-entropy against the teacher's coverage (cells with an
+    object or part feature), relative to a head's cosine loss."""
     lambda_dense: float = 0.5
     """Weight lambda of the dense backbone (DINO-like) feature head (L_dense)."""
     lambda_dssim: float = 0.2
@@ -57,6 +65,9 @@ class SplatParams:
     """Learning rate of the colour logits (colour = sigmoid(logit))."""
     lr_latents: float = 5e-3
     """Learning rate of the latents."""
+    lr_feature_gate: float = 5e-2
+    """Learning rate of the feature-gate logits (as fast as the opacities': a gate must reach
+    the saturated ends, about +-7, within the run)."""
     lr_decoder: float = 1e-3
     """Learning rate of the decoder MLP."""
     init_opacity: float = 0.1

@@ -5,7 +5,10 @@ is the 3DGS colour loss (1 - l) L1 + l D-SSIM plus ``weight_features`` times the
 distillation loss L_obj + L_part + lambda L_dense: the rendered latent map, area-pooled to the
 feature maps' resolution, goes through a shallow decoder MLP (d -> hidden -> one linear head
 per feature map) and each head is scored by 1 - cosine on pixels where its target is non-zero
-(the masks stage zeroes the background). Every ``heldout_every``-th view is held out for
+(the masks stage zeroes the background). With ``feature_gate`` each Gaussian also carries a
+gate sigmoid(g_i), composited as one more channel, that scales the decoded object and part
+features, so that background pixels can decode to features that are really zero. Every
+``heldout_every``-th view is held out for
 PSNR/SSIM. Densification and pruning follow 3DGS (view-space gradient statistics).
 """
 from __future__ import annotations
@@ -28,6 +31,10 @@ from .rasterize import rasterize, resolve_backend
 
 CURVE_COLUMNS = ("iteration", "loss", "l1", "psnr", "feature_loss", "n_gaussians", "seconds")
 GAUSSIAN_KEYS = ("means", "log_scales", "quats", "opacity_logits", "color_logits", "latents")
+GATE_KEY = "gate_logits"
+GATED_HEADS = ("object", "part")
+"""Heads scaled by the feature gate: the language heads, whose teacher maps are zero outside
+every mask (the dense head covers every pixel)."""
 
 
 def _scene_extent(cam_from_world: np.ndarray) -> float:
@@ -82,7 +89,9 @@ def _init_gaussians(points: np.ndarray, colors: np.ndarray, params: SplatParams,
     scale = np.clip(mean_dist, 1e-4, None)
     col = np.clip(colors.astype(np.float64) / 255.0, 0.02, 0.98)
     p = params
+    gate = {GATE_KEY: torch.zeros(n)} if p.feature_gate else {}
     return {
+        **gate,
         "means": torch.tensor(points, dtype=torch.float32),
         "log_scales": torch.tensor(np.log(scale), dtype=torch.float32)[:, None].repeat(1, 3),
         "quats": torch.tensor([[1.0, 0.0, 0.0, 0.0]]).repeat(n, 1),
@@ -108,18 +117,36 @@ class _Decoder(torch.nn.Module):
         return {k: v.detach().cpu().numpy().astype(np.float32) for k, v in self.state_dict().items()}
 
 
+def split_gate(latents, latent_dim: int):
+    """(latents [N, d], gate [N] or None) from exported latents [N, d] or [N, d + 1]: a
+    field trained with ``feature_gate`` exports its gates sigmoid(g_i) as the last latent
+    column, so that a render of the latents composites them like the rest."""
+    if latents.shape[-1] == latent_dim + 1:
+        return latents[..., :latent_dim], latents[..., latent_dim]
+    if latents.shape[-1] != latent_dim:
+        raise ValueError(f"latents have {latents.shape[-1]} columns; the decoder takes "
+                         f"{latent_dim} (or {latent_dim + 1} with a feature gate)")
+    return latents, None
+
+
 def decode_features(latents: np.ndarray, decoder_weights: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Decode latents [N, d] with trained decoder weights into {head name: [N, D]} (float32).
+    """Decode latents [N, d] (or [N, d + 1] with the feature gate last) with trained decoder
+    weights into {head name: [N, D]} (float32); the gate scales the GATED_HEADS.
 
     decoder_weights: as returned by ``train_gaussians`` (keys ``hidden.weight``,
     ``hidden.bias``, ``heads.<name>.weight``, ``heads.<name>.bias``). Outputs are not
-    normalised; compare them by cosine.
+    normalised; compare them by cosine (the gate leaves directions alone).
     """
-    lat = np.asarray(latents, np.float32)
+    lat, gate = split_gate(np.asarray(latents, np.float32),
+                           decoder_weights["hidden.weight"].shape[1])
     h = np.maximum(lat @ decoder_weights["hidden.weight"].T + decoder_weights["hidden.bias"], 0)
     names = sorted({k.split(".")[1] for k in decoder_weights if k.startswith("heads.")})
-    return {n: h @ decoder_weights[f"heads.{n}.weight"].T + decoder_weights[f"heads.{n}.bias"]
-            for n in names}
+    out = {n: h @ decoder_weights[f"heads.{n}.weight"].T + decoder_weights[f"heads.{n}.bias"]
+           for n in names}
+    if gate is not None:
+        for n in set(GATED_HEADS) & set(out):
+            out[n] = out[n] * gate[:, None]
+    return out
 
 
 def _head_weight(name: str, p: SplatParams) -> float:
@@ -187,9 +214,9 @@ def train_gaussians(rgb: np.ndarray, cam_from_world: np.ndarray, K: np.ndarray,
     (0 = none) or None; foreground bool [V, H, W] (predicted object pixels, weighting the
     depth initialisation by params.depth_init_foreground) or None. Returns a dict: ``means`` [N, 3], ``log_scales`` [N, 3], ``quats``
     [N, 4] wxyz (unit), ``opacity_logits`` [N], ``colors`` [N, 3] 0..1, ``latents`` [N, d]
-    (float32 numpy), ``decoder`` {weight name: array}, ``curve`` [iterations, 7] (columns
+    (float32 numpy; [N, d + 1] with the feature gate sigmoid(g_i) last, see split_gate), ``decoder`` {weight name: array}, ``curve`` [iterations, 7] (columns
     CURVE_COLUMNS), ``heldout_views`` [Vh], ``heldout_rgb`` uint8 [Vh, H, W, 3] renders,
-    ``heldout_latent`` float32 [Vh, H, W, d], ``psnr_heldout``, ``ssim_heldout`` (NaN without
+    ``heldout_latent`` float32 [Vh, H, W, d (+ 1)], ``psnr_heldout``, ``ssim_heldout`` (NaN without
     held-out views), ``psnr_per_view``, ``n_gaussians``, ``iterations``, ``seconds``.
     """
     p = params
@@ -234,8 +261,10 @@ def train_gaussians(rgb: np.ndarray, cam_from_world: np.ndarray, K: np.ndarray,
         decoder = _Decoder(p.latent_dim, p.decoder_hidden, heads).to(device)
         extent = _scene_extent(cam_from_world)
         lrs = {"means": p.lr_means * extent, "log_scales": p.lr_log_scales, "quats": p.lr_quats,
-               "opacity_logits": p.lr_opacity, "color_logits": p.lr_colors, "latents": p.lr_latents}
-        groups = [{"params": [gauss[k]], "lr": lrs[k], "name": k} for k in GAUSSIAN_KEYS]
+               "opacity_logits": p.lr_opacity, "color_logits": p.lr_colors, "latents": p.lr_latents,
+               GATE_KEY: p.lr_feature_gate}
+        groups = [{"params": [gauss[k]], "lr": lrs[k], "name": k}
+                  for k in GAUSSIAN_KEYS + (GATE_KEY,) if k in gauss]
         groups.append({"params": list(decoder.parameters()), "lr": p.lr_decoder, "name": "decoder"})
         opt = torch.optim.Adam(groups, eps=1e-15)
         result = _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, extent,
@@ -252,7 +281,10 @@ def train_gaussians(rgb: np.ndarray, cam_from_world: np.ndarray, K: np.ndarray,
 
 
 def _render(gauss, cfw, K, width, height, p: SplatParams, meta=False):
-    feats = torch.cat([torch.sigmoid(gauss["color_logits"]), gauss["latents"]], dim=1)
+    channels = [torch.sigmoid(gauss["color_logits"]), gauss["latents"]]
+    if GATE_KEY in gauss:
+        channels.append(torch.sigmoid(gauss[GATE_KEY])[:, None])
+    feats = torch.cat(channels, dim=1)
     return rasterize(gauss["means"], gauss["quats"], torch.exp(gauss["log_scales"]),
                      torch.sigmoid(gauss["opacity_logits"]), feats, cfw, K, width, height,
                      backend=p.backend, return_meta=meta)
@@ -295,7 +327,7 @@ def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, exte
         loss = (1 - p.lambda_dssim) * l1 + p.lambda_dssim * d_ssim
         feat_loss = torch.zeros((), device=device)
         if targets.maps:
-            feat_loss = _feature_loss(image[..., 3:], targets, v, decoder, p)
+            feat_loss = _feature_loss(image[..., 3:], alpha, targets, v, decoder, p)
             loss = loss + p.weight_features * feat_loss
         opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -354,7 +386,8 @@ def _pool_to(image: torch.Tensor, h: int, w: int) -> torch.Tensor:
     return pooled.permute(1, 2, 0).reshape(h * w, c)
 
 
-def _feature_loss(latent_img, targets: _FeatureTargets, v, decoder, p: SplatParams) -> torch.Tensor:
+def _feature_loss(latent_img, alpha, targets: _FeatureTargets, v, decoder,
+                  p: SplatParams) -> torch.Tensor:
     """Sum over heads of weight x [(1 - cosine) on pixels whose target is non-zero, plus
     weight_background x (mean squared norm, or norm with ``background_penalty="norm"``, of
     the prediction where the target is zero + mean squared norm error where it is not)].
@@ -366,21 +399,39 @@ def _feature_loss(latent_img, targets: _FeatureTargets, v, decoder, p: SplatPara
     is matched on covered pixels too). Heads whose targets cover every pixel (dense) get the
     cosine term only.
 
+    With the feature gate (one channel after the d latents) the GATED_HEADS' prediction is
+    gate x pred: the norm terms see the gated norm, the cosine does not change, and
+    weight_gate x the binary cross-entropy of the pooled gate against the cells any gated
+    head covers is added once per view. The loss takes the gate of a cell as its composited
+    gate over its alpha (the alpha-weighted mean of the g_i seen there): the composited gate
+    itself would also be raised by making a cell more opaque, and the gate loss would then
+    push on the geometry (held-out PSNR 28.3 -> 22.9 dB on the test scene of
+    tests/splatting/test_train.py). Where the field is opaque, as on a tabletop, both agree.
+
     Each head is linear on the shared hidden layer h [P, H] (pred = h W^T + b, W [D, H]),
     so pred . t = h . (t W) + t . b and |pred|^2 = h^T (W^T W) h + 2 h . (W^T b) + b . b:
     the loss never forms pred [P, D] (D = 384 >> H = 64), the same values at a fraction of
     the cost (docs/results/splat.md, session 4).
     """
     total = torch.zeros((), device=latent_img.device)
-    hidden_cache: dict[tuple[int, int], torch.Tensor] = {}
+    d = decoder.hidden.in_features
+    pooled_cache: dict[tuple[int, int], tuple[torch.Tensor, torch.Tensor | None]] = {}
+    coverage: dict[tuple[int, int], torch.Tensor] = {}
     for name in targets.maps:
         mask, target, target_norm = targets.rows(name, v, latent_img.device)
         if not len(target):
             continue
         h, w = targets.shape(name)
-        if (h, w) not in hidden_cache:
-            hidden_cache[(h, w)] = torch.relu(decoder.hidden(_pool_to(latent_img, h, w)))
-        hidden = hidden_cache[(h, w)]
+        if (h, w) not in pooled_cache:
+            latent, gate_all = split_gate(_pool_to(latent_img, h, w), d)
+            if gate_all is not None:
+                cell_alpha = _pool_to(alpha[..., None], h, w)[:, 0]
+                gate_all = (gate_all / (cell_alpha + 1e-3)).clamp(max=1.0)
+            pooled_cache[(h, w)] = (torch.relu(decoder.hidden(latent)), gate_all)
+        hidden, gate_all = pooled_cache[(h, w)]
+        gated = gate_all is not None and name in GATED_HEADS
+        if gated:
+            coverage[(h, w)] = coverage[(h, w)] | mask if (h, w) in coverage else mask
         head = decoder.heads[name]
         weight, bias = head.weight, head.bias
         gram, weight_bias = weight.T @ weight, weight.T @ bias
@@ -394,14 +445,22 @@ def _feature_loss(latent_img, targets: _FeatureTargets, v, decoder, p: SplatPara
         pred_norm = squared_norm(covered).clamp(min=1e-16).sqrt()
         cos = dot / (pred_norm * target_norm).clamp(min=1e-8)
         loss = (1 - cos).mean()
+        if gated:
+            pred_norm = pred_norm * gate_all[mask]
         if p.weight_background > 0 and not bool(mask.all()):
             background = squared_norm(hidden[~mask])
+            if gated:
+                background = background * gate_all[~mask].square()
             if p.background_penalty == "norm":  # a constant pull all the way to zero
                 background = background.clamp(min=1e-12).sqrt()
             background = background.mean()
             loss = loss + p.weight_background * (background
                                                  + (pred_norm - target_norm).square().mean())
         total = total + _head_weight(name, p) * loss
+    if p.weight_gate > 0:
+        for (h, w), covered_cells in coverage.items():
+            gate = pooled_cache[(h, w)][1].clamp(1e-6, 1 - 1e-6)
+            total = total + p.weight_gate * F.binary_cross_entropy(gate, covered_cells.float())
     return total
 
 
@@ -413,7 +472,10 @@ def _export(gauss, decoder) -> dict:
             "quats": F.normalize(gauss["quats"], dim=1).cpu().numpy().astype(np.float32),
             "opacity_logits": gauss["opacity_logits"].cpu().numpy().astype(np.float32),
             "colors": torch.sigmoid(gauss["color_logits"]).cpu().numpy().astype(np.float32),
-            "latents": gauss["latents"].cpu().numpy().astype(np.float32),
+            "latents": torch.cat(
+                [gauss["latents"]] + ([torch.sigmoid(gauss[GATE_KEY])[:, None]]
+                                      if GATE_KEY in gauss else []), dim=1
+            ).cpu().numpy().astype(np.float32),
             "decoder": decoder.weights(),
         }
 
@@ -432,7 +494,7 @@ def _evaluate(rgb, cam_from_world, K, heldout, gauss, p, width, height) -> dict:
             ssims.append(float(ssim(pred, gt)))
             renders.append((pred.numpy() * 255).round().astype(np.uint8))
             latents.append(image[..., 3:].cpu().numpy().astype(np.float32))
-    d = gauss["latents"].shape[1]
+    d = gauss["latents"].shape[1] + (GATE_KEY in gauss)
     return {"heldout_views": np.array(heldout, np.int64),
             "heldout_rgb": np.stack(renders) if renders else np.zeros((0, height, width, 3), np.uint8),
             "heldout_latent": np.stack(latents) if latents else np.zeros((0, height, width, d), np.float32),

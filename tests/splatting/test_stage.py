@@ -34,7 +34,7 @@ def test_splat_stage_outputs_follow_the_contract():
     out = splat(*_artifacts(), params=SplatParams(iterations=40, densify_from=20, densify_until=20,
                                                   densify_every=20, latent_dim=4, n_threads=1))
     n = out.arrays["means"].shape[0]
-    assert out.arrays["quats"].shape == (n, 4) and out.arrays["latents"].shape == (n, 4)
+    assert out.arrays["quats"].shape == (n, 4) and out.arrays["latents"].shape == (n, 5)  # 4 + the gate
     assert {"decoder/hidden.weight", "decoder/heads.part.weight", "decoder/heads.object.weight"} <= set(out.arrays)
     assert out.arrays["curve"].shape[0] == 40
     assert out.record["heldout_views"] == [0, 8] and out.record["n_gaussians"] == n

@@ -57,7 +57,7 @@ def test_latent_distillation_learns_the_feature_maps(scene):
     assert decoded["part"].shape == (out["n_gaussians"], 8)
     # The held-out view's rendered latent, decoded, points the same way as its target.
     v = int(out["heldout_views"][1])
-    lat = out["heldout_latent"][1].reshape(12, 4, 16, 4, 4).mean((1, 3)).reshape(-1, 4)
+    lat = out["heldout_latent"][1].reshape(12, 4, 16, 4, -1).mean((1, 3)).reshape(12 * 16, -1)
     pred = decode_features(lat, out["decoder"])["part"]
     target = maps["part"][v].reshape(-1, 8).astype(np.float32)
     mask = np.linalg.norm(target, axis=1) > 0
@@ -76,12 +76,59 @@ def test_norm_penalty_pulls_the_background_features_closer_to_zero(scene):
     for penalty in ("squared_norm", "norm"):
         params = SplatParams(iterations=120, densify_until=0, weight_features=1.0, latent_dim=4,
                              decoder_hidden=16, lr_decoder=1e-2, lr_latents=2e-2, n_threads=1,
-                             background_penalty=penalty)
+                             background_penalty=penalty, feature_gate=False)
         out = train_gaussians(rgb, cfw, K, points, colors, maps, params)
-        lat = out["heldout_latent"][1].reshape(12, 4, 16, 4, 4).mean((1, 3)).reshape(-1, 4)
+        lat = out["heldout_latent"][1].reshape(12, 4, 16, 4, -1).mean((1, 3)).reshape(12 * 16, -1)
         pred = decode_features(lat, out["decoder"])["part"].reshape(12, 16, 8)
         norms[penalty] = float(np.linalg.norm(pred, axis=-1)[background].mean())
     assert norms["norm"] < 0.8 * norms["squared_norm"], norms
+
+
+def test_feature_gate_makes_the_background_features_vanish(scene):
+    """With the feature gate the decoded part features where the teacher is zero are far
+    smaller than the decoder alone leaves them, and the covered cells keep their direction."""
+    rgb, cfw, K, _, points, colors = scene
+    maps = _feature_maps(rgb)
+    v = 8
+    target = maps["part"][v].astype(np.float32).reshape(-1, 8)
+    background = np.linalg.norm(target, axis=-1) == 0
+    norms, cosines = {}, {}
+    for gate in (False, True):
+        params = SplatParams(iterations=120, densify_until=0, weight_features=1.0, latent_dim=4,
+                             decoder_hidden=16, lr_decoder=1e-2, lr_latents=2e-2, n_threads=1,
+                             feature_gate=gate)
+        out = train_gaussians(rgb, cfw, K, points, colors, maps, params)
+        assert out["latents"].shape[1] == 4 + gate
+        gates = out["latents"][:, -1]
+        assert not gate or (gates.min() >= 0 and gates.max() <= 1)
+        lat = out["heldout_latent"][1].reshape(12, 4, 16, 4, -1).mean((1, 3)).reshape(12 * 16, -1)
+        pred = decode_features(lat, out["decoder"])["part"]
+        norms[gate] = float(np.linalg.norm(pred[background], axis=-1).mean())
+        covered = pred[~background]
+        cosines[gate] = float(np.mean(np.sum(covered * target[~background], 1) / (
+            np.linalg.norm(covered, axis=1) * np.linalg.norm(target[~background], axis=1) + 1e-9)))
+    assert norms[True] < 0.3 * norms[False], norms
+    assert cosines[True] > 0.8, cosines
+
+
+def test_decode_features_scales_the_language_heads_by_the_gate():
+    from stages.splatting.train import split_gate
+
+    rng = np.random.default_rng(1)
+    w = {"hidden.weight": rng.normal(size=(6, 4)).astype(np.float32),
+         "hidden.bias": rng.normal(size=6).astype(np.float32)}
+    for head in ("part", "dense"):
+        w[f"heads.{head}.weight"] = rng.normal(size=(5, 6)).astype(np.float32)
+        w[f"heads.{head}.bias"] = rng.normal(size=5).astype(np.float32)
+    lat = rng.normal(size=(10, 4)).astype(np.float32)
+    gate = rng.uniform(size=10).astype(np.float32)
+    plain = decode_features(lat, w)
+    gated = decode_features(np.concatenate([lat, gate[:, None]], 1), w)
+    np.testing.assert_allclose(gated["part"], plain["part"] * gate[:, None], rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(gated["dense"], plain["dense"], rtol=1e-6)
+    assert split_gate(lat, 4)[1] is None
+    with pytest.raises(ValueError, match="columns"):
+        split_gate(np.zeros((3, 7)), 4)
 
 
 def test_training_is_deterministic_for_a_seed(scene):
