@@ -44,9 +44,10 @@ def render_field(splat_arrays, cam_from_world: np.ndarray, K: np.ndarray, width:
     """Render the trained field into one view.
 
     splat_arrays: mapping with ``means`` [N,3] m, ``quats`` [N,4] wxyz, ``log_scales`` [N,3],
-    ``opacity_logits`` [N], ``colors`` [N,3] 0..1, ``latents`` [N,d] (d + 1 with a feature gate); cam_from_world [4,4]
-    (OpenCV), K [3,3] pixels at (width, height). Returns rgb float32 [H,W,3] 0..1 (background
-    composited), latent float32 [H,W,d], alpha float32 [H,W].
+    ``opacity_logits`` [N], ``colors`` [N,3] 0..1, ``latents`` [N,d] (d + 1 with a feature
+    gate); cam_from_world [4,4] (OpenCV), K [3,3] pixels at (width, height). Returns rgb
+    float32 [H,W,3] 0..1 (background composited), latent float32 [H,W,d (+ 1)], alpha float32
+    [H,W].
     """
     import torch
 

@@ -8,8 +8,8 @@ per feature map) and each head is scored by 1 - cosine on pixels where its targe
 (the masks stage zeroes the background). With ``feature_gate`` each Gaussian also carries a
 gate sigmoid(g_i), composited as one more channel, that scales the decoded object and part
 features, so that background pixels can decode to features that are really zero. Every
-``heldout_every``-th view is held out for
-PSNR/SSIM. Densification and pruning follow 3DGS (view-space gradient statistics).
+``heldout_every``-th view is held out for PSNR/SSIM. Densification and pruning follow 3DGS
+(view-space gradient statistics).
 """
 from __future__ import annotations
 
@@ -212,12 +212,14 @@ def train_gaussians(rgb: np.ndarray, cam_from_world: np.ndarray, K: np.ndarray,
     [V, 3, 3] pixels; init_points [P, 3] m and init_colors uint8 [P, 3] (SfM); feature_maps
     {name: [V, h, w, D]} (any float dtype; zero vectors = no target) or None; depth [V, H, W] m
     (0 = none) or None; foreground bool [V, H, W] (predicted object pixels, weighting the
-    depth initialisation by params.depth_init_foreground) or None. Returns a dict: ``means`` [N, 3], ``log_scales`` [N, 3], ``quats``
-    [N, 4] wxyz (unit), ``opacity_logits`` [N], ``colors`` [N, 3] 0..1, ``latents`` [N, d]
-    (float32 numpy; [N, d + 1] with the feature gate sigmoid(g_i) last, see split_gate), ``decoder`` {weight name: array}, ``curve`` [iterations, 7] (columns
-    CURVE_COLUMNS), ``heldout_views`` [Vh], ``heldout_rgb`` uint8 [Vh, H, W, 3] renders,
-    ``heldout_latent`` float32 [Vh, H, W, d (+ 1)], ``psnr_heldout``, ``ssim_heldout`` (NaN without
-    held-out views), ``psnr_per_view``, ``n_gaussians``, ``iterations``, ``seconds``.
+    depth initialisation by params.depth_init_foreground) or None. Returns a dict:
+    ``means`` [N, 3], ``log_scales`` [N, 3], ``quats`` [N, 4] wxyz (unit),
+    ``opacity_logits`` [N], ``colors`` [N, 3] 0..1, ``latents`` [N, d] (float32 numpy;
+    [N, d + 1] with the feature gate sigmoid(g_i) last, see split_gate), ``decoder`` {weight
+    name: array}, ``curve`` [iterations, 7] (columns CURVE_COLUMNS), ``heldout_views`` [Vh],
+    ``heldout_rgb`` uint8 [Vh, H, W, 3] renders, ``heldout_latent`` float32 [Vh, H, W, d (+ 1)],
+    ``psnr_heldout``, ``ssim_heldout`` (NaN without held-out views), ``psnr_per_view``,
+    ``n_gaussians``, ``iterations``, ``seconds``.
     """
     p = params
     t_start = time.perf_counter()
