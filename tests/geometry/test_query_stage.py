@@ -39,6 +39,10 @@ def test_factorised_heads_match_the_splat_decoder():
     np.testing.assert_allclose(factorised_heads(lat, w)["object"].dense(),
                                decode_features(lat, w)["object"], rtol=1e-4, atol=1e-4)
     assert factorised_heads(lat, {**w, "extra.weight": np.zeros(1)}) is None
+    # a feature gate (last column) scales rows; relevance compares them by cosine alone
+    gated = np.concatenate([lat, rng.uniform(0.1, 1.0, (100, 1)).astype(np.float32)], 1)
+    np.testing.assert_allclose(factorised_heads(gated, w)["object"].dense(),
+                               decode_features(lat, w)["object"], rtol=1e-4, atol=1e-4)
 
 
 def _field(encode, dim):
