@@ -5,7 +5,12 @@ For each evaluated view (default: the splat stage's held-out views, capture view
 field is rendered with the project's rasteriser from the SfM camera of that view, exactly as
 training rendered it: colour and latent composited in one pass at the training resolution,
 the latent area-pooled to the teacher's grid (masks ``feature_stride``), then decoded by the
-trained MLP's ``part`` head (pool-then-decode is what the distillation loss saw). The same heat
+trained MLP's ``part`` head (pool-then-decode is what the distillation loss saw). A field with a
+feature gate gives each cell the gate the loss gave it (composited gate / alpha) read as the
+mask it was trained to predict (BCE against the teacher's binary cell coverage): 1 from
+``GATE_THRESHOLD`` up, else 0 (``gate="hard"``, default), or as the probability itself
+(``gate="soft"``, the ``field_soft_gate`` side). The teacher's maps are binary in the same way:
+a cell carries its majority region's unit feature or nothing (features.cell_labels). The same heat
 function, ``parts.relevance`` against the canonical negatives, scores the teacher's
 ``part_features`` and the field's decoded map, and ``parts.all_metrics`` compares both with the
 ground-truth part cells (the capture's ``part_id`` of the queried part on its object's
@@ -28,11 +33,17 @@ MIN_PART_PIXELS = 30
 """Views whose ground-truth part covers fewer full-resolution pixels are skipped (parts.py)."""
 TOLERANCE = 0.10
 """Largest relative shortfall of a field metric against the teacher's (issue 7 target)."""
-SIDES = ("teacher", "field", "field_on_support")
-"""Heats scored per view: the teacher's maps, the field's rendered maps, and (diagnostic) the
+GATE_THRESHOLD = 0.5
+"""A cell's gate at or above this reads as covered (the BCE's decision boundary)."""
+GATE_MODES = ("hard", "soft")
+SIDES = ("teacher", "field", "field_soft_gate", "field_on_support")
+"""Heats scored per view: the teacher's maps, the field's rendered maps (gate read hard), the
+same with the gate read soft (fields without a gate: equal to ``field``), and (diagnostic) the
 field's heat zeroed outside the teacher's support, i.e. with the teacher's background
 constraint lent to the field: it separates distillation error from the background the field
 was never trained on (the distillation loss skips pixels whose target is zero)."""
+FIELD_SIDES = (("field", ""), ("field_soft_gate", "_soft_gate"), ("field_on_support", "_on_support"))
+"""Field sides compared with the teacher, and the suffix of their gap / within keys."""
 EXTRA_QUERIES: tuple[tuple[str, str], ...] = (("drill handle", "drill_handle"),)
 """(text, part) pairs the CLI scores besides the Table I items of the scene."""
 
@@ -72,18 +83,40 @@ def decoder_weights(splat_arrays) -> dict[str, np.ndarray]:
             for k in splat_arrays.keys() if k.startswith("decoder/")}
 
 
-def field_feature_map(latent: np.ndarray, decoder: dict[str, np.ndarray], grid_hw: tuple[int, int],
-                      head: str = "part") -> np.ndarray:
-    """Decoded ``head`` features [h,w,D] of a rendered latent [H,W,d], area-pooled to grid_hw
-    before decoding, as the distillation loss pooled it (torch adaptive_avg_pool2d)."""
+def _area_pool(image: np.ndarray, grid_hw: tuple[int, int]) -> np.ndarray:
+    """[H,W,C] -> [h*w,C], each cell's mean (torch adaptive_avg_pool2d, as the loss pools)."""
     import torch
     import torch.nn.functional as F
 
-    from stages.splatting.train import decode_features
+    img = torch.from_numpy(np.ascontiguousarray(image, np.float32)).permute(2, 0, 1)[None]
+    return F.adaptive_avg_pool2d(img, grid_hw)[0].permute(1, 2, 0).reshape(-1, image.shape[2]).numpy()
 
+
+def field_feature_map(latent: np.ndarray, decoder: dict[str, np.ndarray], grid_hw: tuple[int, int],
+                      head: str = "part", alpha: np.ndarray | None = None,
+                      gate: str = "hard") -> np.ndarray:
+    """Decoded ``head`` features [h,w,D] of a rendered latent [H,W,d] (d + 1 with a feature
+    gate), area-pooled to grid_hw before decoding, as the distillation loss pooled it.
+
+    alpha [H,W]: the render's opacity; with a gate column a cell's gate is its pooled gate
+    over its pooled alpha (+ 1e-3, at most 1), as in the loss (alpha None: the pooled gate),
+    then read ``gate="hard"`` (>= GATE_THRESHOLD -> 1, else 0) or ``"soft"`` (as is)."""
+    from stages.splatting.train import decode_features, split_gate
+
+    if gate not in GATE_MODES:
+        raise ValueError(f"field_relevance: gate must be one of {GATE_MODES}, not {gate!r}")
     h, w = grid_hw
-    lat = torch.from_numpy(np.ascontiguousarray(latent, np.float32)).permute(2, 0, 1)[None]
-    pooled = F.adaptive_avg_pool2d(lat, (h, w))[0].permute(1, 2, 0).reshape(h * w, -1).numpy()
+    pooled = _area_pool(latent, (h, w))
+    d = decoder["hidden.weight"].shape[1]
+    _lat, cell_gate = split_gate(pooled, d)
+    if cell_gate is not None:
+        if alpha is not None:
+            cell_alpha = _area_pool(np.asarray(alpha, np.float32)[..., None], (h, w))[:, 0]
+            cell_gate = np.minimum(cell_gate / (cell_alpha + 1e-3), 1.0)
+        if gate == "hard":
+            cell_gate = (cell_gate >= GATE_THRESHOLD).astype(np.float32)
+        pooled = pooled.copy()
+        pooled[:, d] = cell_gate
     decoded = decode_features(pooled, decoder)
     if head not in decoded:
         raise ValueError(f"field_relevance: the decoder has no {head!r} head (has {sorted(decoded)})")
@@ -151,16 +184,19 @@ def view_heats(capture_arrays, capture_record: dict, sfm_arrays, masks_arrays, m
             and held.shape[1] else 1
     K = np.array(sfm_arrays["K"][view], np.float64)
     K[:2] /= downscale
-    rgb, latent, _alpha = render_field(splat_arrays, np.asarray(sfm_arrays["cam_from_world"][view]),
-                                       K, W // downscale, H // downscale, background, backend)
+    rgb, latent, alpha = render_field(splat_arrays, np.asarray(sfm_arrays["cam_from_world"][view]),
+                                      K, W // downscale, H // downscale, background, backend)
     teacher_maps = np.asarray(masks_arrays["part_features"][view], np.float32)
-    field_maps = field_feature_map(latent, decoder_weights(splat_arrays), teacher_maps.shape[:2])
+    decoder = decoder_weights(splat_arrays)
+    field_maps, soft_maps = (field_feature_map(latent, decoder, teacher_maps.shape[:2],
+                                               alpha=alpha, gate=g) for g in GATE_MODES)
     t_norm, f_norm = np.linalg.norm(teacher_maps, axis=-1), np.linalg.norm(field_maps, axis=-1)
     support = t_norm > 0  # the teacher's masks (predicted by the masks stage, not ground truth)
     cosine = (teacher_maps * field_maps).sum(-1) / np.maximum(t_norm * f_norm, 1e-12)
     field = np.stack([relevance(field_maps, q, negatives) for q in query_vectors])
     heat = {"teacher": np.stack([relevance(teacher_maps, q, negatives) for q in query_vectors]),
             "field": field, "field_on_support": field * support,
+            "field_soft_gate": np.stack([relevance(soft_maps, q, negatives) for q in query_vectors]),
             "cosine": float(cosine[support].mean()) if support.any() else float("nan"),
             "rgb": (rgb * 255).round().astype(np.uint8)}
     return heat
@@ -188,9 +224,9 @@ def field_relevance_table(capture_arrays, capture_record: dict, sfm_arrays, mask
 
     Returns {"views", "stride", "tolerance", "items": {text: {"part", "views_scored",
     "views_skipped" (list of views with < 30 part pixels), "teacher" / "field" /
-    "field_on_support" {metric: mean over views}, "gap" {metric: (field - teacher) /
-    |teacher|}, "within" {metric: bool}, "all_within", the same three with suffix
-    "_on_support" for the diagnostic side (SIDES), "cosine" (mean cosine of field and teacher
+    "field_soft_gate" / "field_on_support" {metric: mean over views}, "gap" {metric: (field -
+    teacher) / |teacher|}, "within" {metric: bool}, "all_within", the same three with the
+    suffixes "_soft_gate" and "_on_support" for those sides (FIELD_SIDES), "cosine" (mean cosine of field and teacher
     features on the teacher's support), "per_view" [{"view", "cosine", side: metrics}]}},
     "absent": [(text, part) pairs whose part the scene lacks]}.
     """
@@ -233,7 +269,7 @@ def field_relevance_table(capture_arrays, capture_record: dict, sfm_arrays, mask
         for side in SIDES:
             item[side] = {k: float(np.mean([r[side][k] for r in rows])) if rows else float("nan")
                           for k in METRICS}
-        for side, suffix in (("field", ""), ("field_on_support", "_on_support")):
+        for side, suffix in FIELD_SIDES:
             gap = {k: relative_gap(item[side][k], item["teacher"][k]) if rows else float("nan")
                    for k in METRICS}
             within = {k: bool(rows) and within_tolerance(k, gap[k], tolerance) for k in METRICS}
@@ -250,9 +286,12 @@ def table_markdown(result: dict, command: str = "") -> str:
     if command:
         lines += [f"Command: `{command}`", ""]
     lines += [f"Views {result['views']}, teacher grid stride {result['stride']}; "
-              f"cells: teacher / field (gap, ok = within {result['tolerance']:.0%}).", "",
+              f"cells: teacher / field (gap, ok = within {result['tolerance']:.0%}); the "
+              f"field's gate read as a mask (>= {GATE_THRESHOLD}), and the metrics within "
+              f"tolerance with it read soft (its probability).", "",
               "| item | views (skipped) | " + " | ".join(f"{k} ({arrows[k]})" for k in METRICS)
-              + " | all within |", "|---|---|" + "---|" * len(METRICS) + "---|"]
+              + " | all within | soft gate: within |",
+              "|---|---|" + "---|" * len(METRICS) + "---|---|"]
     for side, suffix in (("field", ""), ("field_on_support", "_on_support")):
         if suffix:
             lines += ["", "Diagnostic: the field's heat zeroed outside the teacher's support "
@@ -271,8 +310,12 @@ def table_markdown(result: dict, command: str = "") -> str:
                              f"({d['gap' + suffix][k]:+.0%} {ok})")
             first = f"{d['cosine']:.2f}" if suffix else \
                 f"{d['views_scored']} ({len(d['views_skipped'])})"
+            soft = ""
+            if not suffix:
+                n_soft = sum(d["within_soft_gate"].values()) if d["views_scored"] else 0
+                soft = f" {n_soft} / {len(METRICS)} |"
             lines.append(f"| {text} | {first} | " + " | ".join(cells)
-                         + f" | {'yes' if d['all_within' + suffix] else 'no'} |")
+                         + f" | {'yes' if d['all_within' + suffix] else 'no'} |{soft}")
     return "\n".join(lines) + "\n"
 
 

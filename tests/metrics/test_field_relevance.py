@@ -157,6 +157,26 @@ def test_field_map_pools_the_latent_before_decoding():
         fr.field_feature_map(latent, decoder, (2, 2), head="object")
 
 
+def test_field_map_reads_the_cell_gate_over_alpha_as_a_mask_or_a_probability():
+    """Cells (2 x 2 of 4 x 4 pixels): gate/alpha 1.0, 0.6 (half-opaque, gate 0.3), 0.3, 0."""
+    latent = np.zeros((8, 8, 2), np.float32)
+    latent[..., 0] = 1.0
+    alpha = np.ones((8, 8), np.float32)
+    latent[:4, :4, 1] = 1.0
+    latent[:4, 4:, 1], alpha[:4, 4:] = 0.3, 0.5
+    latent[4:, :4, 1] = 0.3
+    decoder = {"hidden.weight": np.eye(1, dtype=np.float32), "hidden.bias": np.zeros(1, np.float32),
+               "heads.part.weight": np.float32([[2.0]]), "heads.part.bias": np.zeros(1, np.float32)}
+    hard = fr.field_feature_map(latent, decoder, (2, 2), alpha=alpha)[..., 0]
+    soft = fr.field_feature_map(latent, decoder, (2, 2), alpha=alpha, gate="soft")[..., 0]
+    np.testing.assert_allclose(hard, [[2.0, 2.0], [0.0, 0.0]])
+    np.testing.assert_allclose(soft, [[2 / 1.001, 2 * 0.3 / 0.501], [2 * 0.3 / 1.001, 0.0]], rtol=1e-5)
+    no_alpha = fr.field_feature_map(latent, decoder, (2, 2), gate="soft")[..., 0]
+    np.testing.assert_allclose(no_alpha, [[2.0, 0.6], [0.6, 0.0]], rtol=1e-5)
+    with pytest.raises(ValueError, match="gate must be one of"):
+        fr.field_feature_map(latent, decoder, (2, 2), gate="round")
+
+
 def test_tolerance_follows_each_metrics_direction():
     assert fr.relative_gap(0.9, 1.0) == pytest.approx(-0.1)
     assert fr.within_tolerance("P_En", -0.09) and not fr.within_tolerance("P_En", -0.11)
