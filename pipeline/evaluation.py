@@ -170,8 +170,23 @@ def eval_scene_stages(store: Store, scenes, quick: bool) -> list[dict]:
             row[k] = splat.record.get(k)
         if capture.record.get("synthetic", True) and "part_id" in capture.arrays:
             row["field_relevance"] = ev.field_relevance(capture, sfm, masks, splat)
+            row["object_votes"] = _object_votes(store, scene, base, capture, masks, splat)
         rows.append(row)
     return rows
+
+
+def _object_votes(store: Store, scene: str, base: tuple[str, ...], capture, masks, splat) -> list:
+    """Per-Gaussian object retrieval (stages.metrics.object_votes) of the scene's HSE field
+    and of the without-HSE ablation's field (trained here if the LSR has not yet)."""
+    ev = _evaluation()
+    extra = tuple(ev.lsr_variants().get("without_hse", ()))
+    try:
+        record = execute(resolve(_registry(), load_config(scene, base + extra), ["splat"]), store)
+    except BladaError as exc:
+        _say(f"object votes {scene}: no baseline field ({exc})")
+        return []
+    baseline = store.load("splat", record["stages"]["splat"]["key"])
+    return ev.object_votes(scene, capture, masks, splat, baseline)
 
 
 LLM_EVERY = 4
@@ -284,6 +299,17 @@ def evaluate_all(store_path=None, scenes=None, quick=False, out: Path | None = N
                         "features rendered at the splat's held-out views and scored with the "
                         "teacher's heat function against the ground-truth part; target: within "
                         "10 % of the teacher (issue 7).\n\n" + "\n".join(field_sections))
+
+    votes = [v for r in scene_rows for v in r.get("object_votes") or []]
+    if votes:
+        sections.append("## Object retrieval of the fields, Gaussian by Gaussian\n\n"
+                        "Command: `python -m stages.metrics.object_votes --store STORE --scene "
+                        "S [--features baseline]` (the same per scene inside `blada eval all`): "
+                        "the share of the Gaussians on each tool's surface (within 5 mm of its "
+                        "mesh) whose own decoded object feature is nearest that tool's name "
+                        "among the knowledge base's 19 tool names, as the query reads it; the "
+                        "2D teacher's share on the tool's cells for reference.\n\n"
+                        + ev.object_votes_markdown(votes))
 
     lsr = eval_lsr(store, scenes, quick)
     rows = []

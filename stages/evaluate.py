@@ -156,6 +156,30 @@ def field_relevance(capture, sfm, masks, splat) -> dict:
                                  masks.record, splat.arrays)
 
 
+def object_votes(scene: str, capture, masks, splat, baseline_splat) -> list[dict]:
+    """Rows {"scene", "tool", "teacher", "ours", "baseline", "runner_up"} of the per-Gaussian
+    object retrieval of one scene (stages.metrics.object_votes), HSE field vs baseline field."""
+    from stages.metrics.object_votes import field_object_votes, teacher_object_votes
+    from stages.perception.prompts import name_embeddings
+    from stages.perception.text_side import open_text_encoder
+    from stages.query import _kb_tool_names
+
+    encode = open_text_encoder(masks.record["text_encoder"])
+    names = lambda texts: name_embeddings(texts, "ensemble", encode=encode)  # noqa: E731
+    tools = _kb_tool_names()
+    ours = field_object_votes(capture.record, splat.arrays, names, tools)
+    base = field_object_votes(capture.record, baseline_splat.arrays, names, tools)
+    teacher = teacher_object_votes(capture.arrays, capture.record, masks.arrays, names, tools)
+    return [{"scene": scene, "tool": t, "teacher": teacher[t], "ours": ours[t]["own_vote"],
+             "baseline": base[t]["own_vote"], "runner_up": ours[t]["runner_up"]} for t in ours]
+
+
+def object_votes_markdown(rows: list[dict]) -> str:
+    from stages.metrics.object_votes import votes_markdown
+
+    return votes_markdown(rows)
+
+
 def field_relevance_markdown(result: dict) -> str:
     from stages.metrics.field_relevance import table_markdown
 

@@ -93,6 +93,7 @@ def test_make_eval_on_the_reduced_benchmark(drill_store, tmp_path):
     text = out.read_text()
     for heading in ("Language reasoning accuracy", "2D part localisation", "alpha \\ gamma",
                     "SfM pose errors", "rendered field vs the 2D teacher",
+                    "Object retrieval of the fields",
                     "Localisation success rate", "Functional success rate"):
         assert heading in text
     assert "drill" in text and "without_local_frame" in text and "without_hse" in text

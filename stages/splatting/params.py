@@ -47,6 +47,19 @@ class SplatParams:
     weight_gate: float = 0.5
     """Weight of the gate's binary cross-entropy against the teacher's coverage (cells with an
     object or part feature), relative to a head's cosine loss."""
+    weight_point: float = 0.0
+    """Weight of the point distillation, relative to a head's cosine loss on the rendered map:
+    each sampled Gaussian on the visible surface of a view decodes its own latent, and the
+    cosine to the teacher's feature at its projected centre is added. The query reads the
+    Gaussians' own features, which the rendered loss constrains only as blends. 0 = off."""
+    point_heads: Literal["all", "object"] = "all"
+    """Heads the point distillation trains: every head, or the object head only (the one the
+    query's first level reads for every Gaussian of the scene)."""
+    point_samples: int = 4096
+    """Visible-surface Gaussians sampled per view for the point distillation."""
+    point_depth_tol_m: float = 0.01
+    """A Gaussian counts as on the visible surface where its camera depth is within this of
+    the rendered expected depth at its centre pixel (m)."""
     lambda_dense: float = 0.5
     """Weight lambda of the dense backbone (DINO-like) feature head (L_dense)."""
     lambda_dssim: float = 0.2

@@ -315,7 +315,7 @@ def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, exte
         for group in opt.param_groups:  # 3DGS: exponential decay of the means' step, 100x overall
             if group["name"] == "means":
                 group["lr"] = lr0 * 0.01 ** (it / max(1, p.iterations - 1))
-        image, _depth, alpha, meta = _render(gauss, cfw_t[v], K_t[v], width, height, p, meta=True)
+        image, depth, alpha, meta = _render(gauss, cfw_t[v], K_t[v], width, height, p, meta=True)
         means2d = meta["means2d"]
         if means2d is not None and means2d.requires_grad:
             means2d.retain_grad()
@@ -330,6 +330,10 @@ def _optimise(rgb, cam_from_world, K, feature_maps, p, gauss, decoder, opt, exte
         feat_loss = torch.zeros((), device=device)
         if targets.maps:
             feat_loss = _feature_loss(image[..., 3:], alpha, targets, v, decoder, p)
+            if p.weight_point > 0 and means2d is not None:
+                feat_loss = feat_loss + p.weight_point * _point_loss(
+                    gauss, means2d, meta["visible"], depth, alpha, cfw_t[v], targets, v,
+                    decoder, p, gen)
             loss = loss + p.weight_features * feat_loss
         opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -463,6 +467,58 @@ def _feature_loss(latent_img, alpha, targets: _FeatureTargets, v, decoder,
         for (h, w), covered_cells in coverage.items():
             gate = pooled_cache[(h, w)][1].clamp(1e-6, 1 - 1e-6)
             total = total + p.weight_gate * F.binary_cross_entropy(gate, covered_cells.float())
+    return total
+
+
+def _visible_surface(means, means2d, visible, depth, alpha, cam_from_world,
+                     tolerance_m: float) -> torch.Tensor:
+    """Indices of the Gaussians whose centre projects into the image onto a pixel that is
+    mostly covered (alpha > 0.5) and whose camera depth is within tolerance_m of the rendered
+    expected depth there: the Gaussians a view sees, not those behind its surface."""
+    height, width = alpha.shape
+    with torch.no_grad():
+        xy = means2d.detach().reshape(-1, 2)
+        inside = visible.to(xy.device) & (xy[:, 0] >= 0) & (xy[:, 0] < width) \
+            & (xy[:, 1] >= 0) & (xy[:, 1] < height)
+        index = torch.nonzero(inside).reshape(-1)
+        px = xy[index].long()
+        a = alpha[px[:, 1], px[:, 0]]
+        expected = depth[px[:, 1], px[:, 0]] / a.clamp(min=1e-6)
+        z = means[index].detach() @ cam_from_world[2, :3] + cam_from_world[2, 3]
+        on_surface = (a > 0.5) & ((z - expected).abs() < tolerance_m)
+        return index[on_surface]
+
+
+def _point_loss(gauss, means2d, visible, depth, alpha, cam_from_world, targets: _FeatureTargets,
+                v: int, decoder, p: SplatParams, gen: torch.Generator) -> torch.Tensor:
+    """Point distillation: sum over heads of weight x mean (1 - cosine) between a sampled
+    visible-surface Gaussian's own decoded feature and the teacher's at its centre's cell
+    (cells without a target are skipped; the gate, a positive scale, leaves cosines alone)."""
+    total = torch.zeros((), device=alpha.device)
+    index = _visible_surface(gauss["means"], means2d, visible, depth, alpha, cam_from_world,
+                             p.point_depth_tol_m)
+    if len(index) > p.point_samples:
+        pick = torch.randperm(len(index), generator=gen)[:p.point_samples]
+        index = index[pick.to(index.device)]
+    if not len(index):
+        return total
+    height, width = alpha.shape
+    xy = means2d.detach().reshape(-1, 2)[index]
+    hidden = torch.relu(decoder.hidden(gauss["latents"][index]))
+    for name, maps in targets.maps.items():
+        if p.point_heads == "object" and name != "object":
+            continue
+        h, w = targets.shape(name)
+        cy = (xy[:, 1] * (h / height)).long().clamp(0, h - 1)
+        cx = (xy[:, 0] * (w / width)).long().clamp(0, w - 1)
+        target = maps[v][cy.cpu(), cx.cpu()].to(alpha.device).float()
+        norm = target.norm(dim=1)
+        covered = norm > 0
+        if not bool(covered.any()):
+            continue
+        pred = decoder.heads[name](hidden[covered])
+        cos = (pred * target[covered]).sum(1) / (pred.norm(dim=1) * norm[covered]).clamp(min=1e-8)
+        total = total + _head_weight(name, p) * (1 - cos).mean()
     return total
 
 

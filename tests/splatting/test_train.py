@@ -158,3 +158,71 @@ def test_depth_initialisation_draws_its_share_from_the_foreground():
                                      fg, share)
         assert len(cols) == 200
         assert low <= int((cols[:, 0] == 255).sum()) <= high
+
+
+def _own_feature_cosine(out, rgb, cfw, K, maps) -> float:
+    """Mean cosine, over every view's visible-surface Gaussians that land on a target cell,
+    of each Gaussian's own decoded part feature and the target at its centre."""
+    import torch
+
+    from stages.splatting.rasterize import rasterize
+    from stages.splatting.train import _visible_surface
+
+    H, W = rgb.shape[1:3]
+    t = {k: torch.tensor(np.asarray(out[k], np.float32)) for k in
+         ("means", "quats", "log_scales", "opacity_logits", "colors")}
+    total, count = 0.0, 0
+    for v in range(len(rgb)):
+        cam = torch.tensor(cfw[v], dtype=torch.float32)
+        _img, depth, alpha, meta = rasterize(t["means"], t["quats"], torch.exp(t["log_scales"]),
+                                             torch.sigmoid(t["opacity_logits"]), t["colors"], cam,
+                                             torch.tensor(K[v], dtype=torch.float32), W, H,
+                                             return_meta=True)
+        index = _visible_surface(t["means"], meta["means2d"], meta["visible"], depth, alpha,
+                                 cam, 0.01).numpy()
+        xy = meta["means2d"].detach().numpy()[index]
+        target = maps["part"][v].astype(np.float32)[(xy[:, 1] // 4).astype(int),
+                                                     (xy[:, 0] // 4).astype(int)]
+        pred = decode_features(out["latents"][index], out["decoder"])["part"]
+        ok = np.linalg.norm(target, axis=1) > 0
+        cos = np.sum(pred[ok] * target[ok], 1) / (np.linalg.norm(pred[ok], axis=1)
+                                                  * np.linalg.norm(target[ok], axis=1) + 1e-9)
+        total, count = total + float(cos.sum()), count + int(ok.sum())
+    assert count > 50
+    return total / count
+
+
+def test_point_distillation_aligns_each_gaussians_own_feature(scene):
+    """The query reads each Gaussian's own decoded feature; the point loss makes it agree
+    with the teacher at the Gaussian's projected centre far better than the rendered loss
+    alone, at the same colour quality."""
+    rgb, cfw, K, _, points, colors = scene
+    maps = _feature_maps(rgb)
+    scores, psnrs = {}, {}
+    for weight in (0.0, 1.0):
+        params = SplatParams(iterations=120, densify_until=0, weight_features=1.0, latent_dim=4,
+                             decoder_hidden=16, lr_decoder=1e-2, lr_latents=2e-2, n_threads=1,
+                             weight_point=weight)
+        out = train_gaussians(rgb, cfw, K, points, colors, maps, params)
+        scores[weight], psnrs[weight] = _own_feature_cosine(out, rgb, cfw, K, maps), out["psnr_heldout"]
+    assert scores[1.0] > scores[0.0] + 0.05, scores
+    assert psnrs[1.0] > 28.0, psnrs
+
+
+def test_visible_surface_keeps_the_front_gaussian_of_a_pixel():
+    """Two opaque Gaussians on the optical axis, 1 m and 2 m away, and one off screen: only
+    the front one is on the visible surface."""
+    import torch
+
+    from stages.splatting.rasterize import rasterize
+    from stages.splatting.train import _visible_surface
+
+    means = torch.tensor([[0.0, 0.0, 1.0], [0.0, 0.0, 2.0], [5.0, 0.0, 1.0]])
+    quats = torch.tensor([[1.0, 0, 0, 0]] * 3)
+    scales = torch.full((3, 3), 0.05)
+    K = torch.tensor([[40.0, 0, 16], [0, 40.0, 12], [0, 0, 1]])
+    cam = torch.eye(4)
+    _img, depth, alpha, meta = rasterize(means, quats, scales, torch.full((3,), 0.99),
+                                         torch.ones(3, 3), cam, K, 32, 24, return_meta=True)
+    index = _visible_surface(means, meta["means2d"], meta["visible"], depth, alpha, cam, 0.2)
+    assert index.tolist() == [0]
