@@ -226,8 +226,9 @@ def field_relevance_table(capture_arrays, capture_record: dict, sfm_arrays, mask
     "views_skipped" (list of views with < 30 part pixels), "teacher" / "field" /
     "field_soft_gate" / "field_on_support" {metric: mean over views}, "gap" {metric: (field -
     teacher) / |teacher|}, "within" {metric: bool}, "all_within", the same three with the
-    suffixes "_soft_gate" and "_on_support" for those sides (FIELD_SIDES), "cosine" (mean cosine of field and teacher
-    features on the teacher's support), "per_view" [{"view", "cosine", side: metrics}]}},
+    suffixes "_soft_gate" and "_on_support" for those sides (FIELD_SIDES), "cosine" (mean
+    cosine of field and teacher features on the teacher's support), "per_view" [{"view",
+    "cosine", side: metrics}]}},
     "absent": [(text, part) pairs whose part the scene lacks]}.
     """
     if views is None:
