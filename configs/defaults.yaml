@@ -79,10 +79,10 @@ splat:  # read by stage `splat` (stages.splat)
   background_penalty: squared_norm  # Penalty of the decoded feature where the teacher is zero: its squared norm, or its norm (whose pull does not fade near zero).
   feature_gate: true  # Give every Gaussian a feature gate sigmoid(g_i) in [0, 1], composited like its latent, that scales the decoded object and part features: the table and empty space can then carry features that are really zero, as the teacher's are outside every mask, rather than a small decoded norm whose relevance is still high (docs/results/splat.md, session 13).
   weight_gate: 0.5  # Weight of the gate's binary cross-entropy against the teacher's coverage (cells with an object or part feature), relative to a head's cosine loss.
-  weight_point: 0.0  # Point distillation: each sampled visible-surface Gaussian decodes its own latent and its cosine to the teacher's feature at its projected centre joins the loss (the query reads these features; the rendered loss constrains only blends of them); 0 = off.
-  point_heads: all  # Heads the point distillation trains: all, or object (the query's first level).
+  weight_point: 0.0  # Weight of the point distillation, relative to a head's cosine loss on the rendered map: each sampled Gaussian on the visible surface of a view decodes its own latent, and the cosine to the teacher's feature at its projected centre is added. The query reads the Gaussians' own features, which the rendered loss constrains only as blends. 0 = off.
+  point_heads: all  # Heads the point distillation trains: every head, or the object head only (the one the query's first level reads for every Gaussian of the scene).
   point_samples: 4096  # Visible-surface Gaussians sampled per view for the point distillation.
-  point_depth_tol_m: 0.01  # A Gaussian is on the visible surface where its depth is within this of the rendered depth at its centre (m).
+  point_depth_tol_m: 0.01  # A Gaussian counts as on the visible surface where its camera depth is within this of the rendered expected depth at its centre pixel (m).
   lambda_dense: 0.5  # Weight lambda of the dense backbone (DINO-like) feature head (L_dense).
   lambda_dssim: 0.2  # Share of D-SSIM in the colour loss (3DGS: 0.2).
   background: 0.0  # Grey level (0..1) composited behind the Gaussians.
