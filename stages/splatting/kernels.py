@@ -7,6 +7,11 @@ relative error ~1e-7 on the range that matters). The backward pass writes one gr
 per (tile, slot) pair, so tiles run in parallel without atomics; the caller sums rows per
 Gaussian (``sum_rows``). Kernels are dtype-generic: float constants arrive in ``consts`` (same
 dtype as the data) because a Python float literal would promote float32 math to float64.
+
+No kernel of this package is cached on disk (``cache=False``, here, in projection_kernels.py and
+losses.py): kernels loaded from numba's cache trained a different field than the same kernels
+compiled in the process (docs/results/splat.md, session 14), so every process compiles them
+(about 20 s), and equal inputs give equal fields in every process.
 """
 from __future__ import annotations
 
@@ -55,7 +60,7 @@ def kernel_constants(dtype) -> np.ndarray:
                     dtype=dtype)
 
 
-@nb.njit(inline="always", fastmath=True, cache=True)
+@nb.njit(inline="always", fastmath=True, cache=False)
 def _exp_neg(s, k):
     y = min(s, k[6]) * k[7]
     p = k[15]
@@ -72,7 +77,7 @@ def _exp_neg(s, k):
     return p * p
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(inline="always", cache=False)
 def _row_span(my, half_y, y0):
     """Pixel index range [j0, j1) of the tile rows (tile origin row y0) whose centres lie
     within half_y of my: rows outside cannot reach alpha 1/255, so both passes skip them."""
@@ -85,7 +90,7 @@ def _row_span(my, half_y, y0):
     return np.uint64(r0 * TILE), np.uint64((r1 + 1) * TILE)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=False)
 def bin_tiles(xy_min, xy_max, order, tiles_x, tiles_y):
     """Per-tile Gaussian lists, each in depth order.
 
@@ -111,7 +116,7 @@ def bin_tiles(xy_min, xy_max, order, tiles_x, tiles_y):
     return offsets, pairs
 
 
-@nb.njit(parallel=True, fastmath=True, cache=True)
+@nb.njit(parallel=True, fastmath=True, cache=False)
 def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gauss, width, height,
                       tiles_x, k, out_img, out_depth, out_trans, out_last, out_steps):
     """Composite every tile; feats [N, C + 1] carry the depth as their last channel. Fills
@@ -213,7 +218,7 @@ def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gau
                     pix[n_ch - 2] = acc_e[(n_ch - 2) // 2, j]
 
 
-@nb.njit(parallel=True, fastmath=True, cache=True)
+@nb.njit(parallel=True, fastmath=True, cache=False)
 def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_gauss, width, height,
                        tiles_x, k, trans_final, last, grad_img, grad_depth, grad_alpha, out_grad):
     """Gradients per (tile, slot) pair: out_grad [pairs, 6 + C + 1] rows (see N_GRAD_GEOM; the
@@ -416,7 +421,7 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
             out_grad[row, 5] = d_o
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=False)
 def sum_rows(rows, pair_gauss, out):
     """out[g] += rows[r] for every pair r of Gaussian g = pair_gauss[r] (out [N, K], zeroed)."""
     for r in range(rows.shape[0]):
@@ -425,7 +430,7 @@ def sum_rows(rows, pair_gauss, out):
             out[g, c] += rows[r, c]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=False)
 def front_to_back(keys, kept):
     """Indices [K] of the kept Gaussians (kept [N] bool) in ascending key order, ties in index
     order (what a stable argsort gives), by an LSD radix sort on 11-bit digits.

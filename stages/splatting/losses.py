@@ -21,7 +21,7 @@ from . import kernels  # noqa: F401  first: it picks numba's vector width before
 _FAST = {"reassoc", "contract", "arcp", "nsz"}
 
 
-@nb.njit(parallel=True, fastmath=_FAST, cache=True)
+@nb.njit(parallel=True, fastmath=_FAST, cache=False)
 def _l1_rows(pred, target, scale, want_grad, row_sums, out_grad):
     """pred, target, out_grad [R, M] (same float dtype); row_sums [R] float64 (filled);
     out_grad[r, m] = sign(pred - target) x scale (0 where equal, NaN where either is NaN),
@@ -40,7 +40,7 @@ def _l1_rows(pred, target, scale, want_grad, row_sums, out_grad):
         row_sums[r] = acc
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=False)
 def _ordered_sum(values):
     total = 0.0
     for v in values:
