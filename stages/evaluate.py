@@ -159,14 +159,10 @@ def field_relevance(capture, sfm, masks, splat) -> dict:
 def object_votes(scene: str, capture, masks, splat, baseline_splat) -> list[dict]:
     """Rows {"scene", "tool", "teacher", "ours", "baseline", "runner_up"} of the per-Gaussian
     object retrieval of one scene (stages.metrics.object_votes), HSE field vs baseline field."""
-    from stages.metrics.object_votes import field_object_votes, teacher_object_votes
-    from stages.perception.prompts import name_embeddings
-    from stages.perception.text_side import open_text_encoder
-    from stages.query import _kb_tool_names
+    from stages.metrics.object_votes import (field_object_votes, teacher_object_votes,
+                                             tool_name_encoder)
 
-    encode = open_text_encoder(masks.record["text_encoder"])
-    names = lambda texts: name_embeddings(texts, "ensemble", encode=encode)  # noqa: E731
-    tools = _kb_tool_names()
+    names, tools = tool_name_encoder(masks.record)
     ours = field_object_votes(capture.record, splat.arrays, names, tools)
     base = field_object_votes(capture.record, baseline_splat.arrays, names, tools)
     teacher = teacher_object_votes(capture.arrays, capture.record, masks.arrays, names, tools)

@@ -22,6 +22,17 @@ SURFACE_SAMPLES = 4000
 MIN_OPACITY = 0.1
 
 
+def tool_name_encoder(masks_record: dict):
+    """(encode_names, tools): the masks backend's text encoder with the query's prompt
+    ensemble, and the knowledge base's tool names (the vote's candidates)."""
+    from stages.perception.prompts import name_embeddings
+    from stages.perception.text_side import open_text_encoder
+    from stages.query import _kb_tool_names
+
+    encode = open_text_encoder(masks_record["text_encoder"])
+    return (lambda texts: name_embeddings(texts, "ensemble", encode=encode)), _kb_tool_names()
+
+
 def object_surface_points(capture_record: dict, name: str) -> np.ndarray:
     """[P, 3] world points (m) sampled on the surface of the scene's object ``name`` (its
     ground-truth pose and scale from the capture record), deterministic."""
@@ -48,6 +59,7 @@ def field_object_votes(capture_record: dict, splat_arrays, encode_names, tools: 
     prompts); tools: the KB's tool names (the vote's candidates)."""
     from scipy.spatial import cKDTree
 
+    from stages.geometry.locate import opaque_mask
     from stages.geometry.relevance import cosines
     from stages.metrics.field_relevance import decoder_weights
     from stages.query import factorised_heads
@@ -58,14 +70,15 @@ def field_object_votes(capture_record: dict, splat_arrays, encode_names, tools: 
     if heads is None or "object" not in heads:
         raise ValueError("object_votes: the splat decoder has no factorised object head")
     vote = cosines(heads["object"], encode_names(tools)).argmax(axis=1)
-    opacity = 1.0 / (1.0 + np.exp(-np.asarray(splat_arrays["opacity_logits"], np.float64).reshape(-1)))
+    opaque = opaque_mask(np.asarray(splat_arrays["opacity_logits"]).reshape(-1), len(means),
+                         MIN_OPACITY)
     out = {}
     for entry in capture_record["objects"]:
         name = entry["name"]
         if name not in tools:
             continue
         distance, _ = cKDTree(object_surface_points(capture_record, name)).query(means)
-        on = (distance < radius_m) & (opacity >= MIN_OPACITY)
+        on = (distance < radius_m) & opaque
         counts = np.bincount(vote[on], minlength=len(tools))
         own = tools.index(name)
         others = counts.copy()
@@ -122,9 +135,6 @@ def main(argv: list[str] | None = None) -> dict:
 
     from pipeline.store import Store
     from stages.metrics.field_relevance import latest_run
-    from stages.perception.prompts import name_embeddings
-    from stages.perception.text_side import open_text_encoder
-    from stages.query import _kb_tool_names
 
     ap = argparse.ArgumentParser(description="object-level retrieval of a field, per Gaussian")
     ap.add_argument("--store", required=True)
@@ -135,9 +145,7 @@ def main(argv: list[str] | None = None) -> dict:
     run = latest_run(args.store, args.scene, args.features)
     store = Store(args.store)
     art = {s: store.load(s, run["stages"][s]["key"]) for s in ("capture", "masks", "splat")}
-    encode = open_text_encoder(art["masks"].record["text_encoder"])
-    names = lambda texts: name_embeddings(texts, "ensemble", encode=encode)  # noqa: E731
-    tools = _kb_tool_names()
+    names, tools = tool_name_encoder(art["masks"].record)
     field = field_object_votes(art["capture"].record, art["splat"].arrays, names, tools,
                                args.radius_m)
     teacher = teacher_object_votes(art["capture"].arrays, art["capture"].record,
