@@ -121,6 +121,10 @@ BEHIND_FLAT_OFFSET_M = 0.005
 """A flat part is taken at the narrow end away from the rest of the tool when the rest's
 centroid sits this far along the major axis, metres: the sprayer's head (8 mm on its field;
 held from the front it held 0 of 8 trials, from behind 3 of 8), the drill's barrel (7 cm)."""
+BEHIND_REST_COS = math.cos(math.radians(45.0))
+"""A flat part's rest that sits BEHIND_MIN_OFFSET_M or more off its axis and within 45 deg of
+its section's major axis gives the direction itself (the palm opposite it), not the major
+axis."""
 BEHIND_SHELL = (0.5, 1.5)
 """Radial band, in multiples of the median distance from the part axis, of the points the
 hold-from-behind rule may move p1 to."""
@@ -290,7 +294,9 @@ def _behind_direction(part_points: np.ndarray, object_points: np.ndarray, p1: np
     The rest of the tool (its points farther than BEHIND_PART_GAP_M from every part point: a
     sprayer's head, a drill's barrel) is in front. A flat cross-section (BEHIND_FLAT_RATIO,
     _section_widths) is taken along its major axis at the narrow end away from the rest when
-    the rest sits BEHIND_FLAT_OFFSET_M or more along that axis, else at the queried end. A
+    the rest sits BEHIND_FLAT_OFFSET_M or more along that axis (straight opposite the rest
+    when it sits BEHIND_MIN_OFFSET_M or more off the axis, within 45 deg of the major axis),
+    else at the queried end. A
     round one is taken opposite the rest when it sits BEHIND_MIN_OFFSET_M or more off the
     axis, else on the queried side."""
     def across(v):
@@ -304,6 +310,12 @@ def _behind_direction(part_points: np.ndarray, object_points: np.ndarray, p1: np
     if ratio <= BEHIND_FLAT_RATIO:
         along = float(offset @ major)
         if abs(along) >= BEHIND_FLAT_OFFSET_M:
+            distance = float(np.linalg.norm(offset))
+            if distance >= BEHIND_MIN_OFFSET_M and abs(along) >= distance * BEHIND_REST_COS:
+                # a rest this far off is a better azimuth than the calliper major axis, which
+                # a grip's foot or a partial shell turns (default drill: 2 vs 17 deg off the
+                # forward axis; sprayer: 3 vs 20 deg)
+                return -unit(offset), "flat_rest"
             return (-major if along > 0 else major), "flat_rest"
         return (major if queried @ major >= 0 else -major), "flat_queried"
     if np.linalg.norm(offset) >= BEHIND_MIN_OFFSET_M:

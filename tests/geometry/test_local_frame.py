@@ -259,6 +259,22 @@ def test_hold_flat_standing_body_from_a_narrow_end_at_mid_height():
     assert _deg(fitted.world_from_local[:, 2], [0, -1.0, 0]) < 12
 
 
+def test_hold_flat_standing_part_faces_a_far_rest_not_the_major_axis():
+    """A flat grip whose rest (a barrel) sits 6 cm off its axis, 30 deg from the section's
+    major axis: the palm goes straight opposite the rest, as the tool's forward axis is."""
+    rng = np.random.default_rng(4)
+    grip = synthetic.cylinder_surface(rng, [0.0, 0.0, 0.07], [0, 0, 1], 0.02, 0.12)
+    grip[:, 1] *= 0.5                                     # major axis along world x
+    towards_rest = synthetic.yaw(np.radians(30.0)) @ np.array([1.0, 0, 0])
+    barrel = synthetic.cylinder_surface(rng, [0.0, 0.0, 0.15] + 0.06 * towards_rest,
+                                        towards_rest, 0.025, 0.12)
+    p1 = np.array([0.0, 0.01, 0.05])
+    fitted = local_frame("hold", "handle", np.vstack([grip, barrel]), grip, p1)
+    assert fitted.notes["behind_rule"] == "flat_rest"
+    z = fitted.world_from_local[:, 2]
+    assert _deg(z - (z @ [0, 0, 1.0]) * np.array([0, 0, 1.0]), towards_rest) < 8, z
+
+
 def test_open_knob_on_a_lying_bottle_with_a_sparse_cap_turns_about_the_bottle_axis():
     # a lying bottle whose cap shows only its upper side as a dozen noisy Gaussians: the
     # cylinder fit and the cap's own PCA are 30 deg off here, the whole tool's long axis is not
