@@ -8,10 +8,11 @@ per (tile, slot) pair, so tiles run in parallel without atomics; the caller sums
 Gaussian (``sum_rows``). Kernels are dtype-generic: float constants arrive in ``consts`` (same
 dtype as the data) because a Python float literal would promote float32 math to float64.
 
-No kernel of this package is cached on disk (``cache=False``, here, in projection_kernels.py and
-losses.py): kernels loaded from numba's cache trained a different field than the same kernels
-compiled in the process (docs/results/splat.md, session 14), so every process compiles them
-(about 20 s), and equal inputs give equal fields in every process.
+Fast math without contraction (``FASTMATH``): with LLVM's ``contract`` flag the code numba
+compiles in the process fuses multiply-adds into FMAs differently from the object code it
+writes to its disk cache, so a process that loaded the cached kernels rendered other images
+and trained another field than the one that compiled them (docs/results/splat.md, sessions 14
+and 15). Without it the two agree bit for bit, and the kernels are cached again.
 """
 from __future__ import annotations
 
@@ -46,6 +47,9 @@ def _prefer_512_bit_vectors() -> None:
 
 _prefer_512_bit_vectors()
 
+FASTMATH = {"nnan", "ninf", "nsz", "arcp", "afn", "reassoc"}
+"""numba's fastmath=True less ``contract`` (see the module docstring)."""
+
 TILE = 16  # pixels per tile side
 N_GRAD_GEOM = 6  # gradient row layout: d mean_x, d mean_y, d conic a, b, c, d opacity, then C features
 
@@ -60,7 +64,7 @@ def kernel_constants(dtype) -> np.ndarray:
                     dtype=dtype)
 
 
-@nb.njit(inline="always", fastmath=True, cache=False)
+@nb.njit(inline="always", fastmath=FASTMATH, cache=True)
 def _exp_neg(s, k):
     y = min(s, k[6]) * k[7]
     p = k[15]
@@ -77,7 +81,7 @@ def _exp_neg(s, k):
     return p * p
 
 
-@nb.njit(inline="always", cache=False)
+@nb.njit(inline="always", cache=True)
 def _row_span(my, half_y, y0):
     """Pixel index range [j0, j1) of the tile rows (tile origin row y0) whose centres lie
     within half_y of my: rows outside cannot reach alpha 1/255, so both passes skip them."""
@@ -90,7 +94,7 @@ def _row_span(my, half_y, y0):
     return np.uint64(r0 * TILE), np.uint64((r1 + 1) * TILE)
 
 
-@nb.njit(cache=False)
+@nb.njit(cache=True)
 def bin_tiles(xy_min, xy_max, order, tiles_x, tiles_y):
     """Per-tile Gaussian lists, each in depth order.
 
@@ -116,7 +120,7 @@ def bin_tiles(xy_min, xy_max, order, tiles_x, tiles_y):
     return offsets, pairs
 
 
-@nb.njit(parallel=True, fastmath=True, cache=False)
+@nb.njit(parallel=True, fastmath=FASTMATH, cache=True)
 def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gauss, width, height,
                       tiles_x, k, out_img, out_depth, out_trans, out_last, out_steps):
     """Composite every tile; feats [N, C + 1] carry the depth as their last channel. Fills
@@ -218,7 +222,7 @@ def composite_forward(means2d, conics, opac, feats, half, tile_offsets, pair_gau
                     pix[n_ch - 2] = acc_e[(n_ch - 2) // 2, j]
 
 
-@nb.njit(parallel=True, fastmath=True, cache=False)
+@nb.njit(parallel=True, fastmath=FASTMATH, cache=True)
 def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_gauss, width, height,
                        tiles_x, k, trans_final, last, grad_img, grad_depth, grad_alpha, out_grad):
     """Gradients per (tile, slot) pair: out_grad [pairs, 6 + C + 1] rows (see N_GRAD_GEOM; the
@@ -421,7 +425,7 @@ def composite_backward(means2d, conics, opac, feats, half, tile_offsets, pair_ga
             out_grad[row, 5] = d_o
 
 
-@nb.njit(cache=False)
+@nb.njit(cache=True)
 def sum_rows(rows, pair_gauss, out):
     """out[g] += rows[r] for every pair r of Gaussian g = pair_gauss[r] (out [N, K], zeroed)."""
     for r in range(rows.shape[0]):
@@ -430,7 +434,7 @@ def sum_rows(rows, pair_gauss, out):
             out[g, c] += rows[r, c]
 
 
-@nb.njit(cache=False)
+@nb.njit(cache=True)
 def front_to_back(keys, kept):
     """Indices [K] of the kept Gaussians (kept [N] bool) in ascending key order, ties in index
     order (what a stable argsort gives), by an LSD radix sort on 11-bit digits.

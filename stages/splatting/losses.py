@@ -17,11 +17,12 @@ import torch.nn.functional as F
 
 from . import kernels  # noqa: F401  first: it picks numba's vector width before any @njit
 
-# No 'nnan'/'ninf': a NaN in the prediction must reach the loss and its gradient, as in torch.
-_FAST = {"reassoc", "contract", "arcp", "nsz"}
+# No 'nnan'/'ninf': a NaN in the prediction must reach the loss and its gradient, as in torch;
+# no 'contract' (kernels.FASTMATH: cached and freshly compiled code would differ).
+_FAST = {"reassoc", "arcp", "nsz"}
 
 
-@nb.njit(parallel=True, fastmath=_FAST, cache=False)
+@nb.njit(parallel=True, fastmath=_FAST, cache=True)
 def _l1_rows(pred, target, scale, want_grad, row_sums, out_grad):
     """pred, target, out_grad [R, M] (same float dtype); row_sums [R] float64 (filled);
     out_grad[r, m] = sign(pred - target) x scale (0 where equal, NaN where either is NaN),
@@ -40,7 +41,7 @@ def _l1_rows(pred, target, scale, want_grad, row_sums, out_grad):
         row_sums[r] = acc
 
 
-@nb.njit(cache=False)
+@nb.njit(cache=True)
 def _ordered_sum(values):
     total = 0.0
     for v in values:

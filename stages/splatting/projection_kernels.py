@@ -38,7 +38,7 @@ def _scalars(dtype, tile: int) -> np.ndarray:
     return np.array([0.0, 1.0, 2.0, NEAR, EPS2D, 255.0, 1e-12, float(tile), 0.5], dtype=dtype)
 
 
-@nb.njit(inline="always", cache=False)
+@nb.njit(inline="always", cache=True)
 def _rotmat(q0, q1, q2, q3, k):
     """Rotation matrix entries (row-major, 9 values) of the unit quaternion (w, x, y, z)."""
     one, two = k[_ONE], k[_TWO]
@@ -47,7 +47,7 @@ def _rotmat(q0, q1, q2, q3, k):
             two * (q1 * q3 - q0 * q2), two * (q2 * q3 + q0 * q1), one - two * (q1 * q1 + q2 * q2))
 
 
-@nb.njit(cache=False)
+@nb.njit(cache=True)
 def project_forward(means, quats, scales, view, cam, k, opac, width, height, tiles_x, tiles_y,
                     out_means2d, out_conics, out_depths, out_half, out_lo, out_hi):
     """Project N Gaussians and bound their footprints.
@@ -133,7 +133,7 @@ def project_forward(means, quats, scales, view, cam, k, opac, width, height, til
             out_hi[g, 0], out_hi[g, 1] = -1, -1
 
 
-@nb.njit(cache=False)
+@nb.njit(cache=True)
 def project_backward(means, quats, scales, view, cam, k, g_means2d, g_conics, g_depths,
                      out_g_means, out_g_quats, out_g_scales):
     """Gradients of ``project_forward``'s means2d, conics and depths w.r.t. means [N, 3],
