@@ -14,7 +14,9 @@ the tool (z points from p1 into the tool) and results are deterministic:
 |                | a standing rod or handle first moves| standing: the line through the centres|
 |                | p1 to its middle height, on its back| of slices across it)                  |
 |                | (flat: the narrow end away from the |                                       |
-|                | rest of the tool; round: opposite it|                                       |
+|                | rest of the tool, or straight       |                                       |
+|                | opposite a rest >= 2 cm off the     |                                       |
+|                | axis; round: opposite the rest)     |                                       |
 | hold, knob     | surface normal at p1, inward        | tangential: major in-plane part axis  |
 | hold, surface  | surface normal at p1, inward        | major in-plane axis of the part       |
 | press, handle  | tool forward axis: upright tool: the| handle axis: major axis of the grip   |
