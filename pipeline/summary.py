@@ -48,8 +48,36 @@ def human_result(result: dict) -> list[str]:
             f"{k}=({', '.join(f'{v:.3f}' for v in result['keypoints'][k])})"
             for k in ("p1", "p2", "p3") if k in result["keypoints"]))
     if "sim" in result:
-        lines.append(f"sim: success={result['sim'].get('success')}")
+        checks = describe_checks(result["sim"].get("checks", {}))
+        lines.append(f"sim: success={result['sim'].get('success')}"
+                     + (f" ({checks})" if checks else ""))
     return lines
+
+
+# the execution's phase order (stages/hand/verdicts.py): the first "no" is where it failed
+_CHECK_ORDER = ("lifted", "held_2s", "gravity_6dir", "gravity", "pressed", "opened",
+                "functional_travel_fraction")
+
+
+def describe_checks(checks: dict) -> str:
+    """The sim verdict's checks in one line, so a failed run says which test failed:
+    booleans as yes/no, a dict of booleans (the six gravity directions) as passed / total,
+    fractions in per cent."""
+    parts = []
+    ordered = [k for k in _CHECK_ORDER if k in checks] + sorted(set(checks) - set(_CHECK_ORDER))
+    for name in ordered:
+        value, label = checks[name], name.replace("_", " ")
+        if name == "gravity_6dir" and isinstance(checks.get("gravity"), dict):
+            continue                                   # the per-direction count says it
+        if isinstance(value, bool):
+            parts.append(f"{label} {'yes' if value else 'no'}")
+        elif isinstance(value, dict) and all(isinstance(v, bool) for v in value.values()):
+            parts.append(f"{label} {sum(value.values())}/{len(value)} directions")
+        elif isinstance(value, float) and name.endswith("_fraction"):
+            parts.append(f"{label[:-len(' fraction')]} {100 * value:.0f} %")
+        elif isinstance(value, (int, float)):
+            parts.append(f"{label} {value:.3g}")
+    return ", ".join(parts)
 
 
 def explain_plan(plan: Plan, store: Store, records: list[dict]) -> dict[str, str]:
