@@ -159,12 +159,14 @@ def field_relevance(capture, sfm, masks, splat) -> dict:
 def object_votes(scene: str, capture, masks, splat, baseline_splat) -> list[dict]:
     """Rows {"scene", "tool", "teacher", "ours", "baseline", "runner_up"} of the per-Gaussian
     object retrieval of one scene (stages.metrics.object_votes), HSE field vs baseline field."""
-    from stages.metrics.object_votes import (field_object_votes, teacher_object_votes,
-                                             tool_name_encoder)
+    from stages.metrics.object_votes import (field_object_votes, object_surfaces,
+                                             teacher_object_votes, tool_name_encoder)
 
     names, tools = tool_name_encoder(masks.record)
-    ours = field_object_votes(capture.record, splat.arrays, names, tools)
-    base = field_object_votes(capture.record, baseline_splat.arrays, names, tools)
+    surfaces = object_surfaces(capture.record, tools)
+    ours = field_object_votes(capture.record, splat.arrays, names, tools, surfaces=surfaces)
+    base = field_object_votes(capture.record, baseline_splat.arrays, names, tools,
+                              surfaces=surfaces)
     teacher = teacher_object_votes(capture.arrays, capture.record, masks.arrays, names, tools)
     return [{"scene": scene, "tool": t, "teacher": teacher[t], "ours": ours[t]["own_vote"],
              "baseline": base[t]["own_vote"], "runner_up": ours[t]["runner_up"]} for t in ours]

@@ -52,13 +52,20 @@ def object_surface_points(capture_record: dict, name: str) -> np.ndarray:
     return points @ pose[:3, :3].T + pose[:3, 3]
 
 
-def field_object_votes(capture_record: dict, splat_arrays, encode_names, tools: list[str],
-                       radius_m: float = 0.005) -> dict:
-    """{tool: {"gaussians": n, "own_vote": share, "runner_up": name}} for every KB tool in
-    the scene. encode_names(list[str]) -> [K, D] text embeddings of tool names (the query's
-    prompts); tools: the KB's tool names (the vote's candidates)."""
+def object_surfaces(capture_record: dict, tools: list[str]) -> dict:
+    """{tool: cKDTree of its surface samples} for every KB tool in the scene."""
     from scipy.spatial import cKDTree
 
+    return {o["name"]: cKDTree(object_surface_points(capture_record, o["name"]))
+            for o in capture_record["objects"] if o["name"] in tools}
+
+
+def field_object_votes(capture_record: dict, splat_arrays, encode_names, tools: list[str],
+                       radius_m: float = 0.005, surfaces: dict | None = None) -> dict:
+    """{tool: {"gaussians": n, "own_vote": share, "runner_up": name}} for every KB tool in
+    the scene. encode_names(list[str]) -> [K, D] text embeddings of tool names (the query's
+    prompts); tools: the KB's tool names (the vote's candidates); surfaces: object_surfaces
+    of the scene, when several fields of it are scored."""
     from stages.geometry.locate import opaque_mask
     from stages.geometry.relevance import cosines
     from stages.metrics.field_relevance import decoder_weights
@@ -72,12 +79,10 @@ def field_object_votes(capture_record: dict, splat_arrays, encode_names, tools: 
     vote = cosines(heads["object"], encode_names(tools)).argmax(axis=1)
     opaque = opaque_mask(np.asarray(splat_arrays["opacity_logits"]).reshape(-1), len(means),
                          MIN_OPACITY)
+    surfaces = surfaces if surfaces is not None else object_surfaces(capture_record, tools)
     out = {}
-    for entry in capture_record["objects"]:
-        name = entry["name"]
-        if name not in tools:
-            continue
-        distance, _ = cKDTree(object_surface_points(capture_record, name)).query(means)
+    for name, surface in surfaces.items():
+        distance, _ = surface.query(means)
         on = (distance < radius_m) & opaque
         counts = np.bincount(vote[on], minlength=len(tools))
         own = tools.index(name)

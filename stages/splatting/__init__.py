@@ -12,9 +12,9 @@ quaternions, pixel centres at +0.5, alpha floor 1/255, alpha clamp 0.99, transmi
 import os as _os
 from pathlib import Path as _Path
 
-# Set before numba is imported: where numba would cache compiled code (this package's kernels
-# are compiled in every process, see kernels.py). OMP_WAIT_POLICY only helps if set before
-# torch is imported.
+# Set before numba is imported: compiled kernels are cached under the repo's ignored .cache/
+# (a cold compile takes about 18 s; cached and compiled kernels agree, see kernels.py).
+# OMP_WAIT_POLICY only helps if set before torch is imported.
 _os.environ.setdefault("NUMBA_CACHE_DIR", str(_Path(__file__).resolve().parents[2] / ".cache" / "numba"))
 _os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 # numba would first try TBB, whose installed version it rejects with a warning; OpenMP works.
