@@ -2,7 +2,7 @@
 against the candidates of `segment_view` (IoU >= 0.5), per class and overall.
 
     python -m stages.metrics.mask_recall --set tuning|benchmark [--param NAME=VALUE ...]
-        [--features] [--json]
+        [--features [--head HEAD.pt]] [--json]
 
 tuning: random training-split scenes (seeds 900000-900015, 3 views each), disjoint from every
 training, validation and evaluation seed: the segmenter's parameters are chosen here.
@@ -56,7 +56,7 @@ def _best_iou(gt: np.ndarray, masks: list[np.ndarray]) -> float:
 class _TeacherScorer:
     """Name accuracy of the HSE teacher features of one view (see the module docstring)."""
 
-    def __init__(self, stride: int = 4):
+    def __init__(self, stride: int = 4, head_path: str | None = None):
         import torch
 
         from stages.language.knowledge import load_kb
@@ -64,7 +64,9 @@ class _TeacherScorer:
         from stages.perception.prompts import name_embeddings
 
         torch.set_num_threads(1)
-        self.encoder, _ = load_builtin_encoder(MasksParams())
+        params = MasksParams() if head_path is None else MasksParams(head_path=head_path,
+                                                                     head_key="")
+        self.encoder, _ = load_builtin_encoder(params)
         self.tools = sorted(load_kb().tools)
         # names as the query stage encodes them (its default text_prompts)
         self.tool_text = name_embeddings(self.tools)
@@ -111,16 +113,18 @@ class _TeacherScorer:
         return out
 
 
-def mask_recall(which: str, params=None, features: bool = False) -> dict:
+def mask_recall(which: str, params=None, features: bool = False,
+                head_path: str | None = None) -> dict:
     """Object and part recall (IoU >= 0.5) of the segmenter with `params` (SegmentParams);
-    with features, the teacher's name accuracies too."""
+    with features, the teacher's name accuracies too (head_path: that head instead of the
+    committed one)."""
     from stages.perception.segment import SegmentParams, segment_view
 
     params = params or SegmentParams()
     objects, parts = defaultdict(list), defaultdict(list)
     names_hit = {"object": [], "part": []}
     n_candidates = []
-    scorer = _TeacherScorer() if features else None
+    scorer = _TeacherScorer(head_path=head_path) if features else None
     for i, (rgb, depth, K, object_id, part_id, names, part_names) in enumerate(_views(which)):
         cands = segment_view(rgb, depth, K, params, seed=i)
         n_candidates.append(len(cands))
@@ -162,6 +166,7 @@ def main(argv=None) -> None:
                     help="SegmentParams override, e.g. lightness_weight=1.0")
     ap.add_argument("--features", action="store_true",
                     help="also the teacher's object- and part-name accuracy (committed head)")
+    ap.add_argument("--head", default=None, help="with --features: this head.pt instead")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     base = SegmentParams()
@@ -171,7 +176,8 @@ def main(argv=None) -> None:
         if not hasattr(base, name):
             raise SystemExit(f"mask_recall: SegmentParams has no field {name!r}")
         overrides[name] = type(getattr(base, name))(value)
-    result = mask_recall(args.which, dataclasses.replace(base, **overrides), args.features)
+    result = mask_recall(args.which, dataclasses.replace(base, **overrides), args.features,
+                         args.head)
     if args.json:
         print(json.dumps(result, indent=1))
         return

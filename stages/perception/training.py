@@ -89,6 +89,131 @@ def _jitter_box(box, rng: np.random.Generator, frac: float, W: int, H: int):
     return nb
 
 
+def proposal_regions(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, object_id: np.ndarray,
+                     part_id: np.ndarray, objects: list[str], part_names: list[str],
+                     purity: float, seed: int) -> list[tuple[str, np.ndarray, str]]:
+    """The class-agnostic segmenter's candidates of one view labelled from the ground truth,
+    in gt_regions' form and order (each object, then its parts).
+
+    At inference the part level paints every sub-segment the segmenter finds (fragments of a
+    body, half a button), not the ground-truth parts the head trains on: these rows teach the
+    head what such fragments look like. An object candidate is labelled by its majority
+    ground-truth object and kept (with its sub-segments) when at least `purity` of its pixels
+    are that object's; a sub-segment by its majority part of that object when at least
+    `purity` of its pixels are that part's (sub-segments on unlabelled pixels are dropped).
+    """
+    from stages.perception.segment import SegmentParams, segment_view
+
+    cands = segment_view(rgb, depth, K, SegmentParams(), seed=seed)
+    labels: dict[int, str] = {}
+    out: dict[int, list] = {}
+    for i, c in enumerate(cands):
+        if c.parent != i:
+            continue
+        counts = np.bincount(object_id[c.mask], minlength=len(objects) + 1)
+        best = int(np.argmax(counts))
+        if best > 0 and counts[best] >= purity * c.mask.sum():
+            labels[i] = best
+            out[i] = [(objects[best - 1], c.mask, "object")]
+    for i, c in enumerate(cands):
+        if c.parent == i or c.parent not in labels:
+            continue
+        inside = part_id[c.mask & (object_id == labels[c.parent])]
+        counts = np.bincount(inside, minlength=len(part_names) + 1)
+        counts[0] = 0                                   # unlabelled pixels name no part
+        best = int(np.argmax(counts))
+        if best > 0 and counts[best] >= purity * c.mask.sum():
+            out[c.parent].append((part_names[best - 1], c.mask, "part"))
+    return [r for i in sorted(out) for r in out[i]]
+
+
+def _view_rows(rgb: np.ndarray, regions: list, recipe: dict, rng: np.random.Generator,
+               augment: bool, jitter_masks: bool) -> tuple[list[np.ndarray], list]:
+    """Descriptor rows of one view's regions, in the layout parent_rows reads: a padded and a
+    box crop per region, then one whole-image row per region. Returns (descriptor arrays,
+    [(label, variant, level, geometry) per row])."""
+    import torch
+
+    from stages.perception.context import region_geometry
+    from stages.perception.crops import crop_resize, mask_box, pad_box
+    from stages.perception.encoder import backbone_maps, descriptors
+
+    H, W = rgb.shape[:2]
+    img = torch.from_numpy(rgb).permute(2, 0, 1)[None].float() / 255.0
+    dense_full, head_full = backbone_maps(img)
+    crops, crop_masks, rows = [], [], []
+    whole_masks, whole_boxes, whole_rows = [], [], []
+    for name, mask, level in regions:  # each object, then its parts
+        m = _jitter_mask(mask, rng, recipe["mask_jitter_px"]) if jitter_masks else mask
+        parent_mask = m if level == "object" else parent_mask
+        geometry = region_geometry(m, parent_mask)
+        box = mask_box(m)
+        if augment:
+            box = _jitter_box(box, rng, recipe["box_jitter"], W, H)
+        gamma = float(rng.uniform(*recipe["gamma_range"])) if augment else 0.4
+        c, cm = crop_resize(rgb, m, pad_box(box, gamma, W, H), recipe["crop_size"])
+        crops.append(c), crop_masks.append(cm)
+        c, cm = crop_resize(rgb, m, box, recipe["crop_size"])
+        crops.append(c), crop_masks.append(torch.ones_like(cm))
+        rows += [(name, VARIANT_PADDED, level, geometry), (name, VARIANT_BOX, level, geometry)]
+        whole_masks.append(torch.from_numpy(m.astype(np.float32)))
+        whole_boxes.append(box)
+        whole_rows.append((name, VARIANT_WHOLE, level, geometry))
+    dense, head = backbone_maps(torch.stack(crops))
+    n = len(whole_masks)
+    desc = [descriptors(dense, head, torch.stack(crop_masks)).numpy(),
+            descriptors(dense_full.expand(n, -1, -1, -1), head_full.expand(n, -1, -1, -1),
+                        torch.stack(whole_masks),
+                        torch.tensor(whole_boxes, dtype=torch.float32)).numpy()]
+    return desc, rows + whole_rows
+
+
+def _descriptor_set(desc: list[np.ndarray], rows: list) -> dict[str, np.ndarray]:
+    return {"desc": np.concatenate(desc).astype(np.float16) if desc else
+            np.zeros((0, 2672), np.float16),
+            "label": np.array([r[0] for r in rows]),
+            "variant": np.array([r[1] for r in rows], np.int8),
+            "level": np.array([r[2] for r in rows]),
+            "geometry": np.array([r[3] for r in rows], np.float32).reshape(-1, GEOMETRY_DIM)}
+
+
+def _cached(path: Path, build) -> dict[str, np.ndarray]:
+    if path.exists():
+        d = np.load(path)
+        return {k: d[k] for k in d.files}
+    res = build()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(tmp, **res)
+    tmp.rename(path)
+    return res
+
+
+def _brightened(rgb: np.ndarray, rng: np.random.Generator, brightness: float) -> np.ndarray:
+    return np.clip(rgb.astype(np.float32) * rng.uniform(1 - brightness, 1 + brightness),
+                   0, 255).astype(np.uint8)
+
+
+def _scene_rows(seed: int, rng_tag: int, recipe: dict, split: str, view_regions,
+                augment: bool, jitter_masks: bool) -> dict[str, np.ndarray]:
+    """Descriptor set of one random scene: view_regions(scene, v, rng) gives each view's
+    (image, regions) or None to skip it; its rng draws come before the view's crops'."""
+    import torch
+
+    torch.set_num_threads(1)
+    rng = np.random.default_rng([seed, rng_tag])
+    scene = render_random_scene(seed, split, recipe["views"])
+    desc, rows = [], []
+    for v in range(len(scene.rgb)):
+        got = view_regions(scene, v, rng)
+        if got is None:
+            continue
+        d, r = _view_rows(*got, recipe, rng, augment, jitter_masks)
+        desc += d
+        rows += r
+    return _descriptor_set(desc, rows)
+
+
 def scene_descriptors(seed: int, recipe: dict, split: str, augment: bool) -> dict[str, np.ndarray]:
     """Descriptors of every ground-truth region of one random scene, in all three variants.
 
@@ -97,73 +222,47 @@ def scene_descriptors(seed: int, recipe: dict, split: str, augment: bool) -> dic
     the same jittered masks).
     Cached under .cache/perception/desc/<data key>/.
     """
-    import torch
-
-    from stages.perception.context import region_geometry
-    from stages.perception.crops import crop_resize, mask_box, pad_box
-    from stages.perception.encoder import backbone_maps, descriptors
-
     data_key = stable_key({k: recipe[k] for k in ("views", "crop_size", "gamma_range",
                                                   "mask_jitter_px", "box_jitter", "brightness")}
                           | {"v": DESCRIPTOR_VERSION, "set": TRAINING_SET_VERSION,
                              "augment": augment})
-    path = CACHE / "desc" / data_key / f"{split}_{seed}.npz"
-    if path.exists():
-        d = np.load(path)
-        return {k: d[k] for k in d.files}
-    torch.set_num_threads(1)
-    rng = np.random.default_rng([seed, 7])
-    scene = render_random_scene(seed, split, recipe["views"])
-    H, W = scene.rgb.shape[1:3]
-    out_desc, out_label, out_variant, out_level, out_geometry = [], [], [], [], []
-    for v in range(len(scene.rgb)):
+
+    def view_regions(scene, v, rng):
         regions = gt_regions(scene, v)
         if not regions:
-            continue
-        rgb = scene.rgb[v]
-        if augment:
-            rgb = np.clip(rgb.astype(np.float32) * rng.uniform(1 - recipe["brightness"],
-                                                               1 + recipe["brightness"]), 0, 255).astype(np.uint8)
-        img = torch.from_numpy(rgb).permute(2, 0, 1)[None].float() / 255.0
-        dense_full, head_full = backbone_maps(img)
-        crops, crop_masks, labels, variants, levels = [], [], [], [], []
-        whole_masks, whole_boxes, geometry = [], [], []
-        for name, mask, level in regions:  # each object, then its parts
-            m = _jitter_mask(mask, rng, recipe["mask_jitter_px"]) if augment else mask
-            parent_mask = m if level == "object" else parent_mask
-            geometry.append(region_geometry(m, parent_mask))
-            box = mask_box(m)
-            if augment:
-                box = _jitter_box(box, rng, recipe["box_jitter"], W, H)
-            gamma = float(rng.uniform(*recipe["gamma_range"])) if augment else 0.4
-            c, cm = crop_resize(rgb, m, pad_box(box, gamma, W, H), recipe["crop_size"])
-            crops.append(c), crop_masks.append(cm)
-            labels.append(name), variants.append(VARIANT_PADDED), levels.append(level)
-            c, cm = crop_resize(rgb, m, box, recipe["crop_size"])
-            crops.append(c), crop_masks.append(torch.ones_like(cm))
-            labels.append(name), variants.append(VARIANT_BOX), levels.append(level)
-            whole_masks.append(torch.from_numpy(m.astype(np.float32)))
-            whole_boxes.append(box)
-        dense, head = backbone_maps(torch.stack(crops))
-        out_desc.append(descriptors(dense, head, torch.stack(crop_masks)).numpy())
-        n = len(whole_masks)
-        out_desc.append(descriptors(dense_full.expand(n, -1, -1, -1), head_full.expand(n, -1, -1, -1),
-                                    torch.stack(whole_masks),
-                                    torch.tensor(whole_boxes, dtype=torch.float32)).numpy())
-        out_label += labels + [r[0] for r in regions]
-        out_variant += variants + [VARIANT_WHOLE] * n
-        out_level += levels + [r[2] for r in regions]
-        out_geometry += [g for g in geometry for _ in (VARIANT_PADDED, VARIANT_BOX)] + geometry
-    res = {"desc": np.concatenate(out_desc).astype(np.float16) if out_desc else
-           np.zeros((0, 2672), np.float16),
-           "label": np.array(out_label), "variant": np.array(out_variant, np.int8),
-           "level": np.array(out_level),
-           "geometry": np.array(out_geometry, np.float32).reshape(-1, GEOMETRY_DIM)}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp.npz")
-    np.savez(tmp, **res)
-    tmp.rename(path)
-    return res
+            return None
+        rgb = _brightened(scene.rgb[v], rng, recipe["brightness"]) if augment else scene.rgb[v]
+        return rgb, regions
+
+    return _cached(CACHE / "desc" / data_key / f"{split}_{seed}.npz", lambda: _scene_rows(
+        seed, 7, recipe, split, view_regions, augment, jitter_masks=augment))
+
+
+PROPOSAL_SET_VERSION = 1
+"""Bump when proposal_descriptors' outputs change."""
+
+
+def proposal_descriptors(seed: int, recipe: dict, split: str) -> dict[str, np.ndarray]:
+    """Descriptors of the segmenter's labelled candidates (proposal_regions, purity
+    recipe["proposal_purity"]) of one random scene, augmented like the ground-truth rows
+    except for the mask jitter (these masks are the segmenter's own). Same layout as
+    scene_descriptors; cached under .cache/perception/desc/<data key>/."""
+    from stages.perception.segment import SEGMENTER_VERSION
+
+    data_key = stable_key({k: recipe[k] for k in ("views", "crop_size", "gamma_range",
+                                                  "box_jitter", "brightness", "proposal_purity")}
+                          | {"v": DESCRIPTOR_VERSION, "proposals": PROPOSAL_SET_VERSION,
+                             "segmenter": SEGMENTER_VERSION})
+
+    def view_regions(scene, v, rng):
+        rgb = _brightened(scene.rgb[v], rng, recipe["brightness"])
+        regions = proposal_regions(rgb, scene.depth[v], scene.K, scene.object_id[v],
+                                   scene.part_id[v], scene.objects, scene.part_names,
+                                   recipe["proposal_purity"], seed=v)
+        return (rgb, regions) if regions else None
+
+    return _cached(CACHE / "desc" / data_key / f"proposals_{split}_{seed}.npz", lambda: _scene_rows(
+        seed, 11, recipe, split, view_regions, augment=True, jitter_masks=False))
 
 
 def parent_rows(variant: np.ndarray, level: np.ndarray) -> np.ndarray:
@@ -207,7 +306,11 @@ def head_inputs(data: dict[str, np.ndarray], recipe: dict) -> np.ndarray:
 
 def _job(args):
     seed, recipe, split, augment = args
-    return scene_descriptors(seed, recipe, split, augment)
+    rows = scene_descriptors(seed, recipe, split, augment)
+    if augment and recipe.get("proposal_purity"):    # training rows only: validation stays
+        extra = proposal_descriptors(seed, recipe, split)  # on the ground-truth regions
+        rows = {k: np.concatenate([rows[k], extra[k]]) for k in rows}
+    return rows
 
 
 def build_set(seeds: range, recipe: dict, split: str, augment: bool, workers: int = 2

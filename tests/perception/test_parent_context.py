@@ -118,3 +118,33 @@ def test_retrieval_metrics_count_per_level_and_within_it():
     # among part names "drill" is no candidate, and its nearest part name is the right one
     assert m["t_top1_part_padded_in_level"] == 0.5
     assert np.isnan(m["t_top1_part_box"])
+
+
+def test_proposal_regions_are_pure_segmenter_masks_in_the_training_layout(rendered_scene):
+    """The segmenter's candidates become training rows: each labelled object is followed by
+    its sub-segments, every kept mask is mostly its label, and parent_rows reads the layout."""
+    from stages.perception.training import proposal_regions
+
+    sc = rendered_scene
+    regions = proposal_regions(sc.rgb[0], sc.depth[0], sc.K, sc.object_id[0], sc.part_id[0],
+                               sc.objects, sc.part_names, purity=0.8, seed=0)
+    levels = [r[2] for r in regions]
+    assert levels and levels[0] == "object"
+    assert levels.count("part") > levels.count("object")      # fragments, not only objects
+    current = None
+    for name, mask, level in regions:
+        if level == "object":
+            current = sc.objects.index(name) + 1
+            share = (sc.object_id[0][mask] == current).mean()
+        else:
+            assert name in sc.part_names
+            share = ((sc.object_id[0][mask] == current)
+                     & (sc.part_id[0][mask] == sc.part_names.index(name) + 1)).mean()
+        assert share >= 0.8, (name, share)
+    # a stricter purity keeps a subset
+    strict = proposal_regions(sc.rgb[0], sc.depth[0], sc.K, sc.object_id[0], sc.part_id[0],
+                              sc.objects, sc.part_names, purity=0.99, seed=0)
+    assert len(strict) <= len(regions)
+    variant, level = _view_rows(levels)
+    parent = parent_rows(np.array(variant), np.array(level))
+    assert (parent >= 2 * len(regions)).all()
