@@ -48,6 +48,8 @@ DEFAULT_RECIPE = {
     "temperature": 0.05,
     "seed": 0,
 }
+"""Optional key: "proposal_purity" (0-1): the segmenter's candidates of every training view as
+extra rows (proposal_descriptors); absent, as here, ground-truth regions only."""
 
 
 def recipe_key(recipe: dict) -> str:
@@ -105,7 +107,7 @@ def proposal_regions(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, object_i
     from stages.perception.segment import SegmentParams, segment_view
 
     cands = segment_view(rgb, depth, K, SegmentParams(), seed=seed)
-    labels: dict[int, str] = {}
+    labels: dict[int, int] = {}                         # object candidate -> object id
     out: dict[int, list] = {}
     for i, c in enumerate(cands):
         if c.parent != i:
@@ -178,6 +180,7 @@ def _descriptor_set(desc: list[np.ndarray], rows: list) -> dict[str, np.ndarray]
 
 
 def _cached(path: Path, build) -> dict[str, np.ndarray]:
+    """The descriptor set stored at path, else build() written there atomically."""
     if path.exists():
         d = np.load(path)
         return {k: d[k] for k in d.files}
