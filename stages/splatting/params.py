@@ -47,11 +47,12 @@ class SplatParams:
     weight_gate: float = 0.5
     """Weight of the gate's binary cross-entropy against the teacher's coverage (cells with an
     object or part feature), relative to a head's cosine loss."""
-    weight_point: float = 0.0
+    weight_point: float = 0.5
     """Weight of the point distillation, relative to a head's cosine loss on the rendered map:
     each sampled Gaussian on the visible surface of a view decodes its own latent, and the
     cosine to the teacher's feature at its projected centre is added. The query reads the
-    Gaussians' own features, which the rendered loss constrains only as blends. 0 = off."""
+    Gaussians' own features, which the rendered loss constrains only as blends (benchmark
+    LSR of "ours" 14/22 at 0, 17/22 at 0.5, docs/results/lsr.md, session 17). 0 = off."""
     point_heads: Literal["all", "object"] = "all"
     """Heads the point distillation trains: every head, or the object head only (the one the
     query's first level reads for every Gaussian of the scene)."""
