@@ -139,6 +139,7 @@ frame:  # read by stage `frame` (stages.frame)
   max_fit_points: 4000  # Point sets are subsampled to at most this many points before fitting.
   seed: 0  # RANSAC seed.
   hold_from_behind: true  # Hold of a standing part: p1 moves to the part's middle height and round to its back (a flat part's narrow end away from the rest of the tool; a round part's side away from the tool's bulk: the palm behind a drill's grip) before the radial z; False: radial at the queried p1.
+  press_face_fraction: 0.35  # Press of a handle: p1 moves to the centroid of this fraction of the part's Gaussians furthest along z (the trigger face the finger pulls back), then along x onto the plane through the tool's centroid (a trigger sits on its tool's plane of symmetry; the part's Gaussians lean to the side the views saw best); 0: p1 as queried. The calibrated press placement takes p1 at the trigger's centre (docs/results/sim.md: 16 mm off it the default drill held 0 of 10 trials).
   template_max_tilt_deg: 15.0  # Largest turn of the hand template about the frame's x axis through p1 that keeps p2 and p3 out of the tool (stages/geometry/clearance.py), degrees; 0 = the template as the frame places it. The turn tilts z and y by the same angle (LSR allows 25 deg).
   template_clearance_m: 0.002  # p2 or p3 deeper than this inside the tool (the local convex hull of its Gaussians within 5 cm) counts as inside, metres.
   table_clearance_m: 0.02  # p2 and p3 must lie this far above the table top (z = 0 of the table frame), else the template turns as for the tool (template_max_tilt_deg), metres: the palm heel and the little finger are 2-3 cm thick.
@@ -161,7 +162,7 @@ sim:  # read by stage `sim` (stages.sim)
   franka_base_yaw_rad: 0.0  # mount=franka: the Panda base's yaw about table z, radians.
   seed: 0  # Seed of anything random in the execution (the rollout itself is deterministic).
   timestep: 0.002  # MuJoCo timestep, seconds (contacts are tuned for 2 ms).
-  friction: 1.0  # Sliding friction of hand, table and object geoms.
+  friction: 0.75  # Sliding friction of hand, table and object geoms: the middle of the FSR trials' U(0.5, 1.0). At 0.85 and above the upright drill, held at the nominal pose with the ideal press grasp, slides out of the hand in the lift (docs/results/sim.md).
   hold_s: 2.0  # Duration of the hold check, seconds.
   lift_m: 0.15  # Lift height of the hand, metres (the hold check needs >= 0.10 m of object rise).
   pregrasp_offset_m: 0.1  # Pre-grasp distance back along the approach axis, metres.

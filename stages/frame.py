@@ -55,6 +55,13 @@ class FrameParams:
     flat part's narrow end away from the rest of the tool; a round part's side away from the
     tool's bulk: the palm behind a drill's grip) before the radial z; False: radial at the
     queried p1."""
+    press_face_fraction: float = 0.35
+    """Press of a handle: p1 moves to the centroid of this fraction of the part's Gaussians
+    furthest along z (the trigger face the finger pulls back), then along x onto the plane
+    through the tool's centroid (a trigger sits on its tool's plane of symmetry; the part's
+    Gaussians lean to the side the views saw best); 0: p1 as queried. The calibrated press
+    placement takes p1 at the trigger's centre (docs/results/sim.md: 16 mm off it the default
+    drill held 0 of 10 trials)."""
     template_max_tilt_deg: float = 15.0
     """Largest turn of the hand template about the frame's x axis through p1 that keeps p2
     and p3 out of the tool (stages/geometry/clearance.py), degrees; 0 = the template as the
@@ -106,7 +113,7 @@ def frame(query: Artifact, klp: Artifact, params: FrameParams) -> Output:
             raise StageInputError(f"frame: {exc}; the query found too little of the tool") from None
         rot, z_rule, y_rule, notes = (fitted.world_from_local, fitted.z_rule, fitted.y_rule,
                                       fitted.notes)
-        p1 = fitted.p1                           # moved to the part's top for top-down rows
+        p1 = fitted.p1                           # moved by the top-down, behind and press rules
     else:
         rot = normal_frame(p1, p1[None, :], np.asarray(query.arrays["p1_quat"])[None, :],
                            np.asarray(query.arrays["p1_log_scales"])[None, :],

@@ -27,8 +27,10 @@ class SimParams:
     """Seed of anything random in the execution (the rollout itself is deterministic)."""
     timestep: float = 0.002
     """MuJoCo timestep, seconds (contacts are tuned for 2 ms)."""
-    friction: float = 1.0
-    """Sliding friction of hand, table and object geoms."""
+    friction: float = 0.75
+    """Sliding friction of hand, table and object geoms: the middle of the FSR trials'
+    U(0.5, 1.0). At 0.85 and above the upright drill, held at the nominal pose with the
+    ideal press grasp, slides out of the hand in the lift (docs/results/sim.md)."""
     hold_s: float = 2.0
     """Duration of the hold check, seconds."""
     lift_m: float = 0.15

@@ -23,7 +23,9 @@ the tool (z points from p1 into the tool) and results are deterministic:
 |                | major horizontal axis; otherwise the| region around p1 orthogonal to z,     |
 |                | principal axis of the tool best     | towards the region's centroid (head)  |
 |                | aligned with p1 - grip centroid;    |                                       |
-|                | signed along p1 - grip centroid     |                                       |
+|                | signed along p1 - grip centroid;    |                                       |
+|                | p1 then moves to the part's front   |                                       |
+|                | face on the tool's mid-plane        |                                       |
 | open, knob     | knob rotation axis, into the tool   | tangential                            |
 |                | (of the cylinder, disc and tool long|                                       |
 |                | axes, the one nearest the tool-to-  |                                       |
@@ -85,6 +87,11 @@ class FrameFitParams:
     max_fit_points: the tool and part point sets are subsampled to at most this many points
         (with the seed) before fitting, to bound the time.
     seed: RANSAC seed (fits are deterministic for a fixed seed).
+    press_face_fraction: press of a handle: p1 moves to the centroid of this fraction of the
+        part's points that lie furthest along z (the face the functional finger pulls back),
+        shifted along x onto the plane through the tool's centroid (a trigger sits on its
+        tool's plane of symmetry; the part's Gaussians lean to the side the views saw best);
+        0: p1 as queried.
     hold_from_behind: hold of a standing part (rod or handle): p1 moves to the part's middle
         height and round to its back: a flat part (bottle, sprayer body, drill grip) is taken
         at the narrow end away from the rest of the tool (head, barrel), a round one opposite
@@ -103,8 +110,14 @@ class FrameFitParams:
     max_fit_points: int = 4000
     seed: int = 0
     hold_from_behind: bool = True
+    press_face_fraction: float = 0.35
 
 
+PRESS_MAX_SIDE_SHIFT_M = 0.015
+"""The press rule moves p1 sideways (along x) onto the tool's mid-plane by at most this,
+metres: a part's Gaussians lean to one side by less than a trigger's width (on the default
+drill's field its face by 5 mm, its queried p1 by 11 mm); further off, x does not cross the
+tool's plane of symmetry (a wrong frame) and the move would leave the part."""
 BEHIND_PART_GAP_M = 0.01
 """Tool points farther than this from every part point are the rest of the tool, metres."""
 BEHIND_MIN_REST = 20
@@ -367,6 +380,17 @@ def _behind(part_points: np.ndarray, object_points: np.ndarray, p1: np.ndarray,
     return behind[int(np.argmin(np.linalg.norm(behind - target, axis=1)))].copy(), rule
 
 
+def _press_face(part_points: np.ndarray, c_obj: np.ndarray, x: np.ndarray, z: np.ndarray,
+                fraction: float) -> np.ndarray:
+    """The press keypoint [3]: the centroid of the `fraction` of the part's points furthest
+    along z, moved along x onto the plane through the tool's centroid c_obj."""
+    along = part_points @ z
+    front = part_points[along >= np.quantile(along, 1.0 - fraction)]
+    face = front.mean(axis=0)
+    side = float(np.clip((face - c_obj) @ x, -PRESS_MAX_SIDE_SHIFT_M, PRESS_MAX_SIDE_SHIFT_M))
+    return face - x * side
+
+
 def _subsample(points: np.ndarray, limit: int, seed: int) -> np.ndarray:
     if len(points) <= limit:
         return points
@@ -524,6 +548,9 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
     y = unit(y)
     x = np.cross(y, z)
     rot = np.column_stack([x, y, z])
+    if z_rule == "forward_axis" and params.press_face_fraction > 0:
+        p1 = _press_face(part_points, c_obj, x, z, params.press_face_fraction)
+        notes.update(press_face=p1.tolist())
     notes.update(z=z.tolist(), y=y.tolist())
     return LocalFrame(world_from_local=rot, z_rule=z_rule, y_rule=y_rule, p1=p1, notes=notes)
 

@@ -36,8 +36,10 @@ class SimExecParams:
     """floating: the hand base is a mocap body; franka: the same Cartesian path, and a Panda
     (Pinocchio IK, example-robot-data URDF) must reach its 9 waypoints (arm links are not
     simulated; reachability is a check of the verdict)."""
-    friction: float = 1.0
-    """Sliding friction of hand, table and objects."""
+    friction: float = 0.75
+    """Sliding friction of hand, table and objects: the middle of the FSR trials'
+    U(0.5, 1.0). At 0.85 and above the upright drill, held at the nominal pose with the
+    ideal press grasp, slides out of the hand in the lift (docs/results/sim.md)."""
     timing: PhaseTiming = field(default_factory=PhaseTiming)
     """Phase durations and distances."""
     verdict: VerdictParams = field(default_factory=VerdictParams)

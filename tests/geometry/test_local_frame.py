@@ -97,6 +97,32 @@ def test_press_handle_forward_sign_follows_the_tool_when_rotated():
         assert _deg(rot[:, 2], tool["forward_axis"]) < 5, yaw_rad
 
 
+def test_press_p1_moves_to_the_trigger_face_on_the_mid_plane():
+    """A trigger cluster that leans to one side and runs back into the grip, queried at a
+    side Gaussian: p1 goes to the trigger's front face, on the tool's plane of symmetry."""
+    from stages.geometry.local_frame import FrameFitParams
+
+    yaw_rad = -0.7
+    tool = synthetic.drill(yaw_rad=yaw_rad, seed=4)
+    fwd = tool["forward_axis"]
+    side = np.cross(np.array([0, 0, 1.0]), fwd)
+    points, trigger = tool["points"], tool["part"]
+    rel = points - np.array([0, 0, 0.13])
+    one_side = trigger & (rel @ side > -0.002)
+    behind = ~trigger & (np.abs(rel[:, 2]) < 0.01) & (rel @ fwd > 0.0) & (rel @ side > 0.0)
+    part = points[one_side | behind]
+    p1_side = np.array([0, 0, 0.13]) + 0.027 * fwd + 0.008 * side       # the trigger's side
+    fitted = local_frame("press", "handle", points, part, p1_side)
+    face_centre = tool["p1"]                                           # front face, mid-plane
+    offset = fitted.p1 - face_centre
+    assert abs(offset @ side) < 0.002
+    assert abs(offset @ fwd) < 0.005 and abs(offset[2]) < 0.005
+    assert np.linalg.norm(p1_side - face_centre) > 0.009
+    kept = local_frame("press", "handle", points, part, p1_side,
+                       params=FrameFitParams(press_face_fraction=0.0))
+    np.testing.assert_array_equal(kept.p1, p1_side)
+
+
 def test_click_surface_z_into_the_button_y_along_the_mouse():
     tool = synthetic.mouse()
     rot = _frame("click", "surface", tool)
