@@ -36,8 +36,12 @@ class QueryParams:
     cosines to the right text are small (0.2-0.5, docs/results/parts.md), so a temperature
     set for CLIP-like or oracle features (0.5) leaves almost no Gaussian above the 0.65 tool
     threshold. Set it to your backend's scale (LERF/CLIP: 0.1-1)."""
-    object_eps_m: float = 0.015
-    """DBSCAN neighbourhood radius of the tool's Gaussians, metres."""
+    object_eps_m: float = 0.025
+    """DBSCAN neighbourhood radius of the tool's Gaussians, metres. At 0.015 the sprayer's
+    head (trigger and nozzle) was a cluster of its own, cut from the body by a 2 cm band of
+    5 Gaussians, and the clutter drill's tool cluster held too little of its trigger; 0.025
+    on the session-18 fields: LSR 17 -> 19 of 22, present tools kept 24 -> 25 of 25, absent
+    ones rejected 90 -> 92 of 115 (docs/results/lsr.md)."""
     object_min_points: int = 10
     """DBSCAN core count of the tool's Gaussians."""
     part_eps_m: float = 0.02
@@ -59,8 +63,9 @@ class QueryParams:
     """With object_ranking = vocabulary: the chosen tool cluster's Gaussians vote for the
     nearest of the knowledge base's tool names; unless the query's tool is among the k most
     voted, it counts as absent (exit 2 naming the tools the scene supports). 0: off. On the
-    7 benchmark scenes k = 2 keeps all 25 present tools and rejects 95 of the 115 absent
-    ones (k = 1: 23 and 102; docs/results/lsr.md)."""
+    7 benchmark scenes k = 2 keeps all 25 present tools and rejects 92 of the 115 absent
+    ones (session-18 fields; on session-13 fields k = 1 kept 23 and rejected 102,
+    docs/results/lsr.md)."""
     part_neighbours: int = 1
     """Part-level cosines of each tool Gaussian are averaged over its this many nearest tool
     Gaussians (itself included) before the relevance: a Gaussian's decoded feature is noisy,
