@@ -60,7 +60,7 @@ class FrameParams:
     furthest along z (the trigger face the finger pulls back), then along x onto the plane
     through the tool's centroid (a trigger sits on its tool's plane of symmetry; the part's
     Gaussians lean to the side the views saw best); 0: p1 as queried. The calibrated press
-    placement takes p1 at the trigger's centre (docs/results/sim.md: 16 mm off it the default
+    placement takes p1 at the trigger's centre (docs/results/lsr.md: 16 mm off it the default
     drill held 0 of 10 trials)."""
     template_max_tilt_deg: float = 15.0
     """Largest turn of the hand template about the frame's x axis through p1 that keeps p2

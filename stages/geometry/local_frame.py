@@ -155,7 +155,9 @@ class LocalFrame:
     world_from_local: [3, 3] rotation, columns x, y, z (world = table frame).
     z_rule, y_rule: the rule names of FRAME_RULES that produced it.
     p1: [3] metres, the keypoint the frame is anchored at: the given p1, except for a
-        top-down (gravity) approach, where it is the part's highest point above it.
+        top-down (gravity) approach, where it is the part's highest point above it, a hold
+        from behind (the part's back) and a press (the part's front face, on the tool's
+        mid-plane).
     notes: what each fit found (axis vectors, radii, inlier counts), for logs and pictures.
     """
 
