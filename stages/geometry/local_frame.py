@@ -246,7 +246,7 @@ def _handle_fit(points: np.ndarray, params: FrameFitParams, notes: dict,
             return cyl.axis, cyl.point, cyl.radius_m
         axis, centre, fit = cyl.axis, cyl.point, "cylinder"
     if up is not None and abs(axis @ up) > STANDING_ROD_COS:
-        sliced = _slice_axis(points, axis)
+        sliced = _slice_axis(points, axis, up)
         if sliced is not None:
             (axis, centre), fit = sliced, fit + "+slices"
     radius = float(np.median(np.linalg.norm(
@@ -256,19 +256,27 @@ def _handle_fit(points: np.ndarray, params: FrameFitParams, notes: dict,
 
 
 SLICES = 6
-"""Slices across a standing grip (between the 5th and 95th percentiles along its first axis)
-whose centroids _slice_axis fits a line through."""
+"""Slices across a standing grip (between the GRIP_FOOT_FRACTION and 95th percentiles along
+its first axis, upward) whose centroids _slice_axis fits a line through."""
+GRIP_FOOT_FRACTION = 0.25
+"""The lowest quarter of a standing grip's points along its axis is left out of the slices:
+there the grip runs into the tool's foot (the drill's battery) and the slice centres bend
+towards it. On the drill's handle clusters (default and clutter scenes) the handle axis
+came 17.0 and 18.5 deg off the ground truth with the lowest 5 % left out, 4.9 and 4.5 deg
+with the lowest 25 % (docs/results/lsr.md)."""
 
 
-def _slice_axis(points: np.ndarray, axis: np.ndarray, min_points: int = 5
+def _slice_axis(points: np.ndarray, axis: np.ndarray, up: np.ndarray, min_points: int = 5
                 ) -> tuple[np.ndarray, np.ndarray] | None:
     """(axis [3] signed like the given one, its centroid [3]) of the line through the
-    centroids of SLICES slices across ``axis``; None with fewer than 3 slices of min_points.
+    centroids of SLICES slices across ``axis``, above the lowest GRIP_FOOT_FRACTION of the
+    points along it; None with fewer than 3 slices of min_points.
     A grip's Gaussians are a flattened, unevenly seen shell: one line through all of them
     leans toward where the surface is densest (the default drill's grip: 8.5 deg off the
     mesh's axis; through the slice centres: 4.7 deg), the slices' centres follow its middle."""
-    along = points @ axis
-    edges = np.linspace(*np.percentile(along, [5, 95]), SLICES + 1)
+    along = points @ (axis if axis @ up >= 0 else -axis)
+    low = max(5.0, 100.0 * GRIP_FOOT_FRACTION)
+    edges = np.linspace(*np.percentile(along, [low, 95]), SLICES + 1)
     members = [(along >= a) & (along < b) for a, b in zip(edges[:-1], edges[1:])]
     centres = [points[m].mean(axis=0) for m in members if m.sum() >= min_points]
     if len(centres) < 3:
@@ -331,7 +339,13 @@ def _behind_direction(part_points: np.ndarray, object_points: np.ndarray, p1: np
             if distance >= BEHIND_MIN_OFFSET_M and abs(along) >= distance * BEHIND_REST_COS:
                 # a rest this far off is a better azimuth than the calliper major axis, which
                 # a grip's foot or a partial shell turns (default drill: 2 vs 17 deg off the
-                # forward axis; sprayer: 3 vs 20 deg)
+                # forward axis; sprayer: 3 vs 20 deg); the whole tool's major axis across the
+                # grip, where it points at the rest, better still: the rest's centroid leans
+                # to the side its views saw best (drills: 4.5 vs 9 deg off the forward axis)
+                forward = pca(across(object_points - centre)).axes[0]
+                forward = forward if forward @ offset >= 0 else -forward
+                if forward @ offset >= distance * BEHIND_REST_COS:
+                    return -forward, "flat_rest"
                 return -unit(offset), "flat_rest"
             return (-major if along > 0 else major), "flat_rest"
         return (major if queried @ major >= 0 else -major), "flat_queried"

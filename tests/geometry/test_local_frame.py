@@ -315,3 +315,33 @@ def test_open_knob_on_a_lying_bottle_with_a_sparse_cap_turns_about_the_bottle_ax
     rot = local_frame("open", "knob", np.vstack([body, cap]), cap, cap.mean(axis=0)).world_from_local
     _assert_rotation(rot)
     assert _deg(rot[:, 2], -axis) < 10
+
+
+def _drill_grip_with_a_foot(seed=5):
+    """The synthetic drill's grip as the hold's part, plus the battery's top in front of it
+    (a handle cluster that runs into the tool's foot), and a lean of the rest to one side."""
+    tool = synthetic.drill(yaw_rad=0.4, seed=seed)
+    fwd = tool["forward_axis"]
+    side = np.cross(np.array([0, 0, 1.0]), fwd)
+    points = tool["points"]
+    grip = (np.linalg.norm(points[:, :2], axis=1) < 0.022) & (points[:, 2] > 0.04) \
+        & (points[:, 2] < 0.15) & ~tool["part"]
+    top = (points[:, 2] > 0.015) & (points[:, 2] < 0.05) & (points @ fwd > 0.0) \
+        & (points @ fwd < 0.06) & (np.abs(points @ side) < 0.025) & ~grip
+    rng = np.random.default_rng(seed)
+    lean = points[(points[:, 2] > 0.15) & (points @ side > 0.0)]
+    lean = lean[rng.choice(len(lean), len(lean) // 2, replace=False)]
+    return np.vstack([points, lean]), points[grip | top], fwd
+
+
+def test_hold_standing_grip_axis_ignores_the_foot(monkeypatch):
+    import stages.geometry.local_frame as lf
+
+    points, part, fwd = _drill_grip_with_a_foot()
+    p1 = np.array([0.0, 0.0, 0.09]) - 0.02 * fwd                 # the back of the grip
+    fitted = local_frame("hold", "handle", points, part, p1)
+    assert _deg(fitted.world_from_local[:, 1], [0, 0, 1.0]) < 3
+    assert _deg(fitted.world_from_local[:, 2], fwd) < 5         # from behind, toward the nose
+    monkeypatch.setattr(lf, "GRIP_FOOT_FRACTION", 0.0)
+    tilted = local_frame("hold", "handle", points, part, p1)
+    assert _deg(tilted.world_from_local[:, 1], [0, 0, 1.0]) > 5
