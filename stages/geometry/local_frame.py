@@ -342,8 +342,7 @@ def _behind_direction(part_points: np.ndarray, object_points: np.ndarray, p1: np
                 # forward axis; sprayer: 3 vs 20 deg); the whole tool's major axis across the
                 # grip, where it points at the rest, better still: the rest's centroid leans
                 # to the side its views saw best (drills: 4.5 vs 9 deg off the forward axis)
-                forward = pca(across(object_points - centre)).axes[0]
-                forward = forward if forward @ offset >= 0 else -forward
+                forward = _oriented(pca(across(object_points - centre)).axes[0], offset)
                 if forward @ offset >= distance * BEHIND_REST_COS:
                     return -forward, "flat_rest"
                 return -unit(offset), "flat_rest"
