@@ -61,7 +61,8 @@ def render_spec(scene, tag: str) -> RenderedScene:
     out = RenderedScene(r.rgb, r.depth, world.K, r.object_id, r.part_id,
                         [o.name for o in scene.objects], list(world.part_names))
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp.npz")
+    # a per-process name: two evaluations rendering the same scene must not share one file
+    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
     np.savez_compressed(tmp, rgb=out.rgb, depth=out.depth, K=out.K, object_id=out.object_id,
                         part_id=out.part_id, objects=np.array(out.objects),
                         part_names=np.array(out.part_names))

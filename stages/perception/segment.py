@@ -32,7 +32,7 @@ from skimage.segmentation import felzenszwalb
 from stages.perception.crops import box_area, mask_box
 from stages.perception.select import Candidate
 
-SEGMENTER_VERSION = 4
+SEGMENTER_VERSION = 5
 """Bumped when the segmenter's output changes (keys the evaluation's cached views)."""
 
 
@@ -52,6 +52,10 @@ class SegmentParams:
     """Object candidates smaller than this (pixels) are dropped."""
     grabcut_iterations: int = 2
     """GrabCut iterations per object (0 disables the refinement)."""
+    grabcut_keep_height_m: float = 0.01
+    """Pixels of an object's depth component higher than this above the table stay in the
+    object whatever GrabCut decides (0 disables): depth is certain there, while GrabCut's
+    colour model drops thin parts whose colour matches the table (a white trigger)."""
     felzenszwalb_scale: float = 150.0
     """Felzenszwalb scale (larger -> larger segments), on CIELAB scaled to [0, 1]."""
     felzenszwalb_sigma: float = 0.4
@@ -68,6 +72,9 @@ class SegmentParams:
     """A fine segment is kept when at least this share of it lies inside the split segment."""
     min_part_px: int = 12
     """Sub-segments smaller than this (pixels) are merged away."""
+    fragment_reach_px: int = 2
+    """Depth pieces too small to be objects within this many pixels of an object become its
+    part candidates (0 drops them, as before)."""
     max_part_share: float = 0.85
     """A sub-segment covering more than this share of its object duplicates it: dropped."""
 
@@ -171,16 +178,20 @@ def _grabcut(rgb: np.ndarray, prior: np.ndarray, iterations: int) -> np.ndarray:
 
 
 def object_candidates(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
-                      params: SegmentParams, rng: np.random.Generator) -> list[np.ndarray]:
-    """Whole-object masks bool [H,W], largest first."""
-    fg, _ = foreground_mask(depth, K, params, rng)
+                      params: SegmentParams, rng: np.random.Generator
+                      ) -> tuple[list[np.ndarray], list[tuple[int, np.ndarray]]]:
+    """Whole-object masks bool [H,W], largest first, and the depth fragments attached to
+    them as (object index, mask) (see `attach_fragments`)."""
+    fg, height = foreground_mask(depth, K, params, rng)
     labels = depth_linked_components(fg, depth, params.depth_jump_rel)
     ids, counts = np.unique(labels[fg], return_counts=True)
     masks = []
     for i in ids[counts >= params.min_object_px]:
         m = labels == i
         if params.grabcut_iterations > 0:
-            m = _grabcut(rgb, m, params.grabcut_iterations)
+            certain = m & (height > params.grabcut_keep_height_m) \
+                if params.grabcut_keep_height_m > 0 else np.zeros_like(m)
+            m = _grabcut(rgb, m, params.grabcut_iterations) | certain
         m = ndimage.binary_fill_holes(m)
         if m.sum() >= params.min_object_px:
             masks.append(m)
@@ -193,6 +204,37 @@ def object_candidates(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray,
         if m.sum() >= params.min_object_px:
             out.append(m)
             taken |= m
+    small = ids[(counts < params.min_object_px) & (counts >= params.min_part_px)]
+    fragments = attach_fragments([labels == i for i in small], out, height, params)
+    return out, fragments
+
+
+def attach_fragments(pieces: list[np.ndarray], objects: list[np.ndarray], height: np.ndarray,
+                     params: SegmentParams) -> list[tuple[int, np.ndarray]]:
+    """Depth components too small to be objects that touch an object: (object index, mask).
+
+    A trigger or a thin lever is often cut off its tool by depth steps and by the sensor's
+    dropouts along its edges; alone it falls under `min_object_px` and was dropped. A piece
+    that lies above the table by more than `grabcut_keep_height_m` (not table noise) and
+    whose `fragment_reach_px` neighbourhood meets an object is added to that object (the one
+    it touches most) and becomes one of its part candidates. Objects grow in place.
+    """
+    out = []
+    if params.fragment_reach_px <= 0 or not objects:
+        return out
+    taken = np.any(objects, axis=0)  # pieces are disjoint, so growing objects keeps this
+    for piece in pieces:
+        piece = piece & ~taken
+        if (piece.sum() < params.min_part_px
+                or np.median(height[piece]) <= params.grabcut_keep_height_m):
+            continue
+        near = ndimage.binary_dilation(piece, iterations=params.fragment_reach_px)
+        touch = [int((near & o).sum()) for o in objects]
+        if max(touch) == 0:
+            continue
+        oi = int(np.argmax(touch))
+        objects[oi] |= piece
+        out.append((oi, piece))
     return out
 
 
@@ -265,8 +307,8 @@ def segment_view(rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, params: Segm
     rgb uint8 [H,W,3], depth float32 [H,W] metres (0 = none), K [3,3] pixels.
     """
     rng = np.random.default_rng(seed)
-    objects = object_candidates(rgb, depth, K, params, rng)
+    objects, fragments = object_candidates(rgb, depth, K, params, rng)
     cands = [Candidate(m, mask_box(m), i, mask_box(m)) for i, m in enumerate(objects)]
-    for oi, m in part_candidates(rgb, objects, params):
+    for oi, m in part_candidates(rgb, objects, params) + fragments:
         cands.append(Candidate(m, mask_box(m), oi, cands[oi].box))
     return cands

@@ -121,3 +121,45 @@ def test_segmentation_does_not_depend_on_earlier_calls(rendered_scene):
     segment_view(s.rgb[1], s.depth[1], s.K, SegmentParams(), seed=1)   # moves OpenCV's RNG
     again = segment_view(s.rgb[0], s.depth[0], s.K, SegmentParams(), seed=0)
     assert [c.mask.tobytes() for c in first] == [c.mask.tobytes() for c in again]
+
+
+def _table_view():
+    """A fronto-parallel table 0.6 m away (grey, as bright as a white part), a blue box 15 cm
+    above it, and K for a 160 x 120 image."""
+    K = np.array([[300.0, 0, 80], [0, 300.0, 60], [0, 0, 1]])
+    rng = np.random.default_rng(0)
+    rgb = np.clip(rng.normal(225, 12, (120, 160, 3)), 0, 255).astype(np.uint8)
+    depth = np.full((120, 160), 0.6, np.float32)
+    rgb[40:80, 40:90] = (30, 60, 200)
+    depth[40:80, 40:90] = 0.45
+    return rgb, depth, K
+
+
+def test_grabcut_keeps_what_depth_puts_well_above_the_table():
+    from stages.perception.segment import object_candidates
+
+    rgb, depth, K = _table_view()
+    rgb[80:100, 60:63] = (228, 228, 228)     # a thin lever the table's colour, below the box
+    depth[80:100, 60:63] = 0.45
+    params = SegmentParams()
+    objects, _ = object_candidates(rgb, depth, K, params, np.random.default_rng(0))
+    box = [m for m in objects if m[60, 65]]
+    assert len(box) == 1 and box[0][80:100, 60:63].all()
+
+
+def test_depth_fragments_become_parts_of_the_object_they_touch():
+    import dataclasses
+
+    rgb, depth, K = _table_view()
+    depth[50:55, 90:95] = 0.40                # 25 px, 5 cm in front of the box, touching it
+    depth[10:15, 130:135] = 0.40              # 25 px alone on the table
+    params = SegmentParams()
+    cands = segment_view(rgb, depth, K, params, seed=0)
+    box = next(i for i, c in enumerate(cands) if c.parent == i and c.mask[60, 65])
+    near = np.zeros(depth.shape, bool)
+    near[50:55, 90:95] = True
+    assert cands[box].mask[near].all()                          # the object grew by it
+    assert any(c.parent == box and np.array_equal(c.mask, near) for c in cands)
+    assert not any(c.mask[10:15, 130:135].any() for c in cands)  # a lone speck stays out
+    off = segment_view(rgb, depth, K, dataclasses.replace(params, fragment_reach_px=0), seed=0)
+    assert not any(c.mask[near].any() for c in off)
