@@ -11,9 +11,12 @@
    changes lightness, not hue, and split a cap or a button along its lit and shaded faces in
    RGB.
 5. Sub-segments that cover at least `refine_ratio` of their object's box (handles, bodies:
-   object-level under the default select threshold) are split again by a finer Felzenszwalb
-   on RGB; the pieces lying mostly inside them are added, so that large parts still have
-   part-level candidates (a hierarchy, as SAM's multi-granularity masks give).
+   object-level under the default select threshold), and objects left in one piece, are
+   split again by a finer Felzenszwalb on RGB; the pieces lying mostly inside them are added,
+   so that large parts still have part-level candidates (a hierarchy, as SAM's
+   multi-granularity masks give).
+6. Depth components too small to be objects (a trigger cut off by depth steps and sensor
+   dropouts) that touch an object join it as part candidates.
 
 Parameters were chosen on random training-split scenes (seeds 900000-900015), never on the
 evaluation scenes; docs/results/parts.md ("Class-agnostic masks") has the comparison.
@@ -277,7 +280,7 @@ def part_candidates(rgb: np.ndarray, objects: list[np.ndarray], params: SegmentP
                     ) -> list[tuple[int, np.ndarray]]:
     """Sub-segments (object index, bool mask [H,W]) inside each object: the CIELAB
     Felzenszwalb segments, then the finer RGB pieces of those covering >= refine_ratio of
-    their object's box."""
+    their object's box (of the object itself where it has no sub-segment)."""
     seg = felzenszwalb(shading_tolerant_lab(rgb, params.lightness_weight),
                        scale=params.felzenszwalb_scale, sigma=params.felzenszwalb_sigma,
                        min_size=params.min_part_px, channel_axis=-1)
@@ -287,9 +290,10 @@ def part_candidates(rgb: np.ndarray, objects: list[np.ndarray], params: SegmentP
         coarse = _pieces(seg, om, params.min_part_px, params.max_part_share * om.sum())
         out.extend((oi, m) for m in coarse)
         box_px = max(box_area(mask_box(om)), 1)
-        for m in coarse:
-            if m.sum() < params.refine_ratio * box_px:
-                continue
+        # an object the coarse segmentation left whole (a white trigger on a white head) is
+        # itself split by the finer segmentation
+        large = [m for m in coarse if m.sum() >= params.refine_ratio * box_px] if coarse else [om]
+        for m in large:
             if fine is None:
                 fine = felzenszwalb(rgb, scale=params.fine_scale, sigma=params.fine_sigma,
                                     min_size=params.min_part_px)

@@ -163,3 +163,20 @@ def test_depth_fragments_become_parts_of_the_object_they_touch():
     assert not any(c.mask[10:15, 130:135].any() for c in cands)  # a lone speck stays out
     off = segment_view(rgb, depth, K, dataclasses.replace(params, fragment_reach_px=0), seed=0)
     assert not any(c.mask[near].any() for c in off)
+
+
+def test_an_object_left_whole_is_split_by_the_finer_segmentation():
+    from stages.perception.segment import part_candidates
+
+    rgb = np.zeros((60, 80, 3), np.float32)
+    rgb[10:50, 10:70] = 230                  # a light grey head ...
+    rgb[30:50, 30:40] = 250                  # ... with a white lever: lightness only
+    rgb = np.clip(rgb + np.random.default_rng(0).normal(0, 4, rgb.shape), 0, 255).astype(np.uint8)
+    rgb[:10] = 0
+    obj = np.zeros((60, 80), bool)
+    obj[10:50, 10:70] = True
+    lever = np.zeros_like(obj)
+    lever[30:50, 30:40] = True
+    parts = part_candidates(rgb, [obj], SegmentParams())
+    assert parts and all(oi == 0 for oi, _ in parts)
+    assert max((m & lever).sum() / (m | lever).sum() for _, m in parts) > 0.8
