@@ -66,6 +66,10 @@ class FrameParams:
     """Largest turn of the hand template about the frame's x axis through p1 that keeps p2
     and p3 out of the tool (stages/geometry/clearance.py), degrees; 0 = the template as the
     frame places it. The turn tilts z and y by the same angle (LSR allows 25 deg)."""
+    template_tilt_step_deg: float = 1.0
+    """Step of that turn's search, degrees: the smallest turn that clears is taken. At 5 deg
+    a 2 mm overlap of the default drill's template turned the hand by 5 deg, and the
+    calibrated press then failed in simulation (docs/results/lsr.md, session 19)."""
     template_clearance_m: float = 0.002
     """p2 or p3 deeper than this inside the tool (the local convex hull of its Gaussians
     within 5 cm) counts as inside, metres."""
@@ -122,6 +126,7 @@ def frame(query: Artifact, klp: Artifact, params: FrameParams) -> Output:
     template, raw = hand_template_for(klp.record["g_t"], klp.record["g_r"])
     # a fixed template can put the little finger or the palm heel inside a tapered part
     cleared = clear_template(p1, rot, template, object_points, params.template_max_tilt_deg,
+                             step_deg=params.template_tilt_step_deg,
                              clearance_m=params.template_clearance_m,
                              table_clearance_m=params.table_clearance_m)
     rot, p2, p3 = cleared["rot"], cleared["p2"], cleared["p3"]
