@@ -122,6 +122,8 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
                   add_object: AddObject | None = None) -> ExecutionResult:
     """Simulate the grasp on ``target`` among ``scene_objects`` ({name, world_from_object}).
 
+    grasp: the grasp stage's record (or the same keys spelt out); its optional J, F and
+    preshape [6] (rad, N, rad) replace the grasp library's.
     add_object: the object builder (default stages.scene.objects.add_object).
     """
     start = time.perf_counter()
@@ -138,6 +140,9 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
         J = np.asarray(grasp["J"], float)
     if grasp.get("F") is not None:
         F = np.asarray(grasp["F"], float)
+    preshape = plan["preshape"]
+    if grasp.get("preshape") is not None:  # a calibration probe's own pre-grasp posture
+        preshape = np.asarray(grasp["preshape"], float)
     scene = build_scene(scene_objects, friction=params.friction, add_object=add_object,
                         timestep=params.timestep)
     obj = scene.objects[target]
@@ -150,7 +155,7 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     press = plan["press_targets"] if kappa in ("press", "click") else np.full(6, np.nan)
     twist = plan["twist_rad"] if kappa == "open" else 0.0
     exec_plan = GraspPlan(
-        world_from_hand_base=hand_pose, approach_world=approach, preshape=plan["preshape"],
+        world_from_hand_base=hand_pose, approach_world=approach, preshape=preshape,
         targets=J, tighten_delta=plan["tighten_delta"], press_targets=press,
         force_limits_n=F, tighten=not plan["tool_use"], twist_rad=twist,
         twist_point=np.asarray(grasp["T"], float))
