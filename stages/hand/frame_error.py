@@ -44,7 +44,7 @@ def upstream(store: Store, stage: str, key: str, wanted: str) -> str:
     todo, seen = [(stage, key)], set()
     while todo:
         s, k = todo.pop()
-        if (s, k) in seen:
+        if (s, k) in seen or not store.exists(s, k):
             continue
         seen.add((s, k))
         for s_in, k_in in store.meta(s, k).get("inputs", {}).items():
