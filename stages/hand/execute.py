@@ -48,6 +48,10 @@ class SimExecParams:
     """Render the six-phase strip (offscreen MuJoCo)."""
     render_size: tuple[int, int] = (320, 240)
     """Width, height (pixels) of each strip frame."""
+    strip_view: tuple[float, float, float] | None = None
+    """None: the strip's camera looks from beside the hand. (azimuth, elevation, fovy) deg: a
+    near-orthographic camera at that azimuth and elevation about the target, 28 cm of the
+    scene high, up to the lift (end-on views of a lying part: azimuth along its axis)."""
     gravity_test: bool = True
     """Run the six-direction gravity test after the hold."""
     timestep: float = 0.002
@@ -177,6 +181,8 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     if params.render:
         from stages.hand.render import Snapshotter, look_at_camera
 
+        if params.strip_view is not None:
+            scene.model.vis.global_.fovy = params.strip_view[2]
         shooter = Snapshotter(scene.model, *params.render_size)
         centre = scene.data.xpos[obj["body"]].copy()
         side = hand_pose[:3, 3] - centre
@@ -185,6 +191,11 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
         lookat = 0.5 * (centre + hand_pose[:3, 3])
         lookat[2] = hand_pose[2, 3] + 0.5 * params.timing.lift_m - 0.04  # grasp height, mid-lift
         camera = look_at_camera(lookat, 0.6, azimuth, -18.0)
+        if params.strip_view is not None:
+            # a near-orthographic view: far away through a narrow field of view
+            view_azimuth, view_elevation, view_fovy = params.strip_view
+            camera = look_at_camera(centre + [0.0, 0.0, 0.11], 0.14 / np.tan(
+                np.radians(view_fovy) / 2), view_azimuth, view_elevation)
         snap = lambda data: shooter.frame(data, camera)  # noqa: E731
     timing = params.timing
     # A cap or valve is turned in place, and a surface tool (mouse, switch) is clicked where it

@@ -2,7 +2,8 @@
 
     MUJOCO_GL=egl .venv/bin/python -m stages.hand.lying_grid --case hold_flashlight \
         [--tilts -10,0,10] [--xs -0.05,-0.055] [--zs -0.125,-0.135] [--thumb 0.3,0.35] \
-        [--fingers 0.7,0.9] [--finger-force 5,10] [--trials 2] [--workers 2] [--json out.json]
+        [--fingers 0.7,0.9] [--finger-force 5,10] [--trials 2] [--workers 2] [--json out.json] \
+        [--picture end_on.png]
 
 The random search of stages.hand.placement_search moves a start by a few centimetres and
 degrees; this probe lays a regular grid over the geometry a lying rod leaves the hand instead.
@@ -97,6 +98,25 @@ def evaluate_point(case: Case, point: GridPoint, trials: int, seed: int) -> dict
             "hold_rate": placed.hold_rate}
 
 
+def end_on_strip(case: Case, point: GridPoint, size: tuple[int, int] = (400, 300)
+                 ) -> tuple[bytes, dict]:
+    """(PNG bytes, verdict) of one nominal execution of the point (no jitter, the stage's
+    friction), its six phases seen along the part's axis through a near-orthographic camera."""
+    from stages.hand.execute import SimExecParams, execute_grasp
+    from stages.hand.placement_search import placement_in_place
+
+    centre, axis, _ = lying_part_axis(case)
+    grasp = dict(case.grasp, J=point.J().tolist(), F=point.force_limits().tolist(),
+                 preshape=point.preshape().tolist())
+    view = (float(np.degrees(np.arctan2(axis[1], axis[0]))), -3.0, 4.0)
+    pose = grid_pose(centre, axis, point.tilt_deg, point.centre_in_hand)
+    with placement_in_place(case, pose):
+        res = execute_grasp(case.objects, case.target, grasp,
+                            SimExecParams(render=True, render_size=size, strip_view=view),
+                            add_object=case.add_object)
+    return res.strip_png, res.verdict
+
+
 def _evaluate(job: tuple) -> dict:
     name, point, trials, seed = job
     return evaluate_point(load_case(name), point, trials, seed)
@@ -128,6 +148,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--seed", type=int, default=1, help="trial seed (common to every point)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--json", default=None, help="write every point's result here")
+    ap.add_argument("--picture", default=None,
+                    help="PNG: the best point's phases seen along the part's axis")
     args = ap.parse_args(argv)
     load_case(args.case)  # fail early on an unknown case
     points = [GridPoint(t, (x, args.y, z), pre, min(pre + d, 0.52), f, force)
@@ -145,6 +167,12 @@ def main(argv: list[str] | None = None) -> None:
         with open(args.json, "w") as fh:
             json.dump(results, fh, indent=1)
     best = results[0]
+    if args.picture:
+        fields = {k: best[k] for k in GridPoint.__dataclass_fields__}
+        fields["centre_in_hand"] = tuple(fields["centre_in_hand"])
+        png, _ = end_on_strip(load_case(args.case), GridPoint(**fields))
+        with open(args.picture, "wb") as fh:
+            fh.write(png)
     print(json.dumps({"case": args.case, "points": len(results),
                       "held": sum(r["hold_rate"] > 0 for r in results),
                       "succeeded": sum(r["fsr"] > 0 for r in results),

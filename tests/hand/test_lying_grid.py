@@ -54,3 +54,18 @@ def test_a_point_far_above_the_part_holds_nothing(flashlight):
     res = evaluate_point(flashlight, point, trials=1, seed=1)
     assert res["fsr"] == 0.0 and res["hold_rate"] == 0.0 and res["score"] < 0.1
     assert res["centre_in_hand"] == (-0.20, 0.005, -0.13)
+
+
+def test_the_end_on_strip_looks_along_the_part(flashlight):
+    from stages.hand.lying_grid import end_on_strip
+
+    point = GridPoint(0.0, (-0.056, 0.005, -0.135), 0.3, 0.35, 0.9, 10.0)
+    png, verdict = end_on_strip(flashlight, point, size=(160, 120))
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and "rise_m" in verdict
+    # the same execution through the default camera and through the end-on one
+    from stages.hand.execute import SimExecParams, execute_grasp
+    runs = [execute_grasp(flashlight.objects, flashlight.target, flashlight.grasp,
+                          SimExecParams(render_size=(160, 120), strip_view=view))
+            for view in (None, (0.0, -3.0, 4.0))]
+    assert runs[0].verdict["rise_m"] == runs[1].verdict["rise_m"]
+    assert runs[0].strip_png != runs[1].strip_png
