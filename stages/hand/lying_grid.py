@@ -62,6 +62,9 @@ def lying_part_axis(case: Case) -> tuple[np.ndarray, np.ndarray, float]:
     part's top) by the radius, half the part's height."""
     from stages.scene.objects import get_object
 
+    if case.world_from_wrist[2, 2] > -0.9:  # a lying part's hold approaches from above
+        raise ValueError(f"lying_grid: the part of case {case.name!r} is not lying (its hold "
+                         f"approaches along {np.round(case.world_from_wrist[:3, 2], 2)})")
     placed = next(o for o in case.objects if o["name"] == case.target)
     world_from_object = np.asarray(placed["world_from_object"], float)
     vertices = get_object(case.target).part_mesh(case.grasp["part"]).vertices
@@ -151,7 +154,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--picture", default=None,
                     help="PNG: the best point's phases seen along the part's axis")
     args = ap.parse_args(argv)
-    load_case(args.case)  # fail early on an unknown case
+    try:
+        lying_part_axis(load_case(args.case))  # fail early on an unknown or standing case
+    except ValueError as exc:
+        raise SystemExit(str(exc)) from None
     points = [GridPoint(t, (x, args.y, z), pre, min(pre + d, 0.52), f, force)
               for t, x, z, pre, d, f, force in itertools.product(
                   args.tilts, args.xs, args.zs, args.thumb_pre, args.thumb_close, args.fingers,
@@ -159,10 +165,10 @@ def main(argv: list[str] | None = None) -> None:
     jobs = [(args.case, p, args.trials, args.seed) for p in points]
     results = []
     with Pool(args.workers) as pool:
-        for res in tqdm(pool.imap_unordered(_evaluate, jobs), total=len(jobs), file=sys.stderr,
+        for res in tqdm(pool.imap(_evaluate, jobs), total=len(jobs), file=sys.stderr,
                         desc=f"grid {args.case}"):
             results.append(res)
-    results.sort(key=lambda r: -r["score"])
+    results.sort(key=lambda r: -r["score"])  # stable: ties keep the grid's order
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(results, fh, indent=1)

@@ -69,3 +69,8 @@ def test_the_end_on_strip_looks_along_the_part(flashlight):
             for view in (None, (0.0, -3.0, 4.0))]
     assert runs[0].verdict["rise_m"] == runs[1].verdict["rise_m"]
     assert runs[0].strip_png != runs[1].strip_png
+
+
+def test_a_standing_part_is_refused():
+    with pytest.raises(ValueError, match="not lying"):
+        lying_part_axis(load_case("hold_bottle"))
