@@ -55,6 +55,10 @@ class FrameParams:
     flat part's narrow end away from the rest of the tool; a round part's side away from the
     tool's bulk: the palm behind a drill's grip) before the radial z; False: radial at the
     queried p1."""
+    upright_rod_deg: float = 20.0
+    """Hold of a standing rod whose fitted axis is within this many degrees of the table
+    normal: the axis is the normal (a body standing on its base; the line fits of the bottle's
+    and the sprayer's Gaussians are 8-13 deg off it); 0: the fitted axis."""
     press_face_fraction: float = 0.35
     """Press of a handle: p1 moves to the centroid of this fraction of the part's Gaussians
     furthest along z (the trigger face the finger pulls back), then along x onto the plane

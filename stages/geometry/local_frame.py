@@ -97,6 +97,10 @@ class FrameFitParams:
         at the narrow end away from the rest of the tool (head, barrel), a round one opposite
         the rest, so the palm comes from behind as a hand holds a drill;
         False: radial at the queried p1 (any side, any height).
+    upright_rod_deg: a rod held while it stands (hold x rod, its fitted axis within this many
+        degrees of the table normal) takes the table normal as its axis: a body standing on its
+        base stands along the normal, and the line fit of its Gaussians is noisier than that
+        (the bottle's and the sprayer's: 8-13 deg off); 0: the fitted axis.
     """
 
     neighbourhood_m: float = 0.04
@@ -111,6 +115,7 @@ class FrameFitParams:
     seed: int = 0
     hold_from_behind: bool = True
     press_face_fraction: float = 0.35
+    upright_rod_deg: float = 20.0
 
 
 PRESS_MAX_SIDE_SHIFT_M = 0.015
@@ -450,6 +455,9 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
     # ---- z: the approach axis ----
     if z_rule == "gravity":
         rod = _rod_axis(part_points, p)
+        if kappa == "hold" and abs(rod @ up) > math.cos(math.radians(p.upright_rod_deg)):
+            rod = up * np.sign(rod @ up)          # standing on its base: along the normal
+            notes.update(upright_rod=True)
         if abs(rod @ up) > STANDING_ROD_COS:      # a standing rod: from the side, into its axis
             z_rule = "radial_standing"
             if kappa == "hold" and params.hold_from_behind:

@@ -64,6 +64,29 @@ def test_hold_standing_rod_keeps_the_hand_upright():
     assert _deg(fitted.world_from_local[:, 2], [-1.0, 0, 0]) < 10   # into the rod
 
 
+@pytest.mark.parametrize("lean_deg, upright", [(12.0, True), (30.0, False)])
+def test_hold_standing_rod_takes_the_table_normal_when_nearly_upright(lean_deg, upright):
+    """A body standing on its base stands along the table normal: a fitted axis within
+    upright_rod_deg of it (here a rod whose points lean, as a noisy fit does) becomes the
+    normal; a rod leaning further keeps its own axis, and 0 turns the rule off."""
+    from stages.geometry.local_frame import FrameFitParams
+
+    rng = np.random.default_rng(5)
+    a = np.radians(lean_deg)
+    axis = np.array([np.sin(a), 0.0, np.cos(a)])
+    rod = synthetic.cylinder_surface(rng, [0.0, 0.0, 0.1], axis, 0.03, 0.18)
+    p1 = rod[np.argmin(rod[:, 0])]                        # on its -x side
+    fitted = local_frame("hold", "rod", rod, rod, p1)
+    y = fitted.world_from_local[:, 1]
+    assert fitted.z_rule == "radial_standing"
+    if upright:
+        assert _deg(y, [0, 0, 1.0]) < 1 and fitted.notes.get("upright_rod")
+        off = local_frame("hold", "rod", rod, rod, p1, params=FrameFitParams(upright_rod_deg=0))
+        assert _deg(off.world_from_local[:, 1], axis) < 3
+    else:
+        assert _deg(y, axis) < 3 and not fitted.notes.get("upright_rod")
+
+
 def test_hold_knob_and_open_knob_point_into_the_bottle():
     tool = synthetic.bottle()
     for kappa in ("hold", "open"):
