@@ -8,8 +8,8 @@ the tool (z points from p1 into the tool) and results are deterministic:
 | kappa, tau     | z                                   | y                                     |
 |----------------|-------------------------------------|---------------------------------------|
 | hold, rod      | gravity (-table z), p1 moved to the | rod axis (line fit of the part);      |
-|                | part's top above it; radial if the  | upward if the rod stands              |
-|                | rod stands (axis < 45 deg from up)  |                                       |
+|                | part's top above it; radial if the  | upward if the rod stands; the table   |
+|                | rod stands (axis < 45 deg from up)  | normal if within upright_rod_deg of it|
 | hold, handle   | radial, from p1 to the handle axis; | handle axis (cylinder fit of the part;|
 |                | a standing rod or handle first moves| standing: the line through the centres|
 |                | p1 to its middle height, on its back| of slices across it)                  |
