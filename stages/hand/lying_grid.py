@@ -25,9 +25,9 @@ import sys
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
-from stages.hand.placement_search import Case, Placement, evaluate_placement, load_case
+from stages.hand.placement_search import (Case, Placement, evaluate_placement, load_case,
+                                          palm_facing_pose)
 
 THUMB_YAW_OPPOSED = 1.30
 """Thumb yaw of every grid posture (rad): opposed, at its limit, as in the hold types."""
@@ -78,15 +78,7 @@ def grid_pose(centre: np.ndarray, axis: np.ndarray, tilt_deg: float,
     """world_from_hand_base [4, 4]: palm facing down (hand -x = world down) with the hand's y
     along ``axis``, turned by tilt_deg about the axis, placed so that ``centre`` (world, m)
     sits at ``centre_in_hand`` (hand base frame, m)."""
-    x_hand = np.array([0.0, 0.0, 1.0])
-    y_hand = axis - (axis @ x_hand) * x_hand
-    y_hand /= np.linalg.norm(y_hand)
-    rot = np.column_stack([x_hand, y_hand, np.cross(x_hand, y_hand)])
-    rot = Rotation.from_rotvec(y_hand * np.radians(tilt_deg)).as_matrix() @ rot
-    pose = np.eye(4)
-    pose[:3, :3] = rot
-    pose[:3, 3] = centre - rot @ np.asarray(centre_in_hand, float)
-    return pose
+    return palm_facing_pose(centre, np.array([0.0, 0.0, -1.0]), axis, tilt_deg, centre_in_hand)
 
 
 def evaluate_point(case: Case, point: GridPoint, trials: int, seed: int) -> dict:
@@ -120,9 +112,16 @@ def end_on_strip(case: Case, point: GridPoint, size: tuple[int, int] = (400, 300
     return res.strip_png, res.verdict
 
 
+_WORKER_CASE: dict = {}
+
+
+def _load_worker_case(name: str) -> None:
+    _WORKER_CASE["case"] = load_case(name)  # once per worker process, not once per point
+
+
 def _evaluate(job: tuple) -> dict:
-    name, point, trials, seed = job
-    return evaluate_point(load_case(name), point, trials, seed)
+    point, trials, seed = job
+    return evaluate_point(_WORKER_CASE["case"], point, trials, seed)
 
 
 def _floats(text: str) -> list[float]:
@@ -162,9 +161,9 @@ def main(argv: list[str] | None = None) -> None:
               for t, x, z, pre, d, f, force in itertools.product(
                   args.tilts, args.xs, args.zs, args.thumb_pre, args.thumb_close, args.fingers,
                   args.finger_force)]
-    jobs = [(args.case, p, args.trials, args.seed) for p in points]
+    jobs = [(p, args.trials, args.seed) for p in points]
     results = []
-    with Pool(args.workers) as pool:
+    with Pool(args.workers, initializer=_load_worker_case, initargs=(args.case,)) as pool:
         for res in tqdm(pool.imap(_evaluate, jobs), total=len(jobs), file=sys.stderr,
                         desc=f"grid {args.case}"):
             results.append(res)

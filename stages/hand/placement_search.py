@@ -172,6 +172,22 @@ def current_placement(case: Case) -> Placement:
 POWER_P1_IN_HAND = tuple((x, 0.0, z) for x in (-0.02, -0.035, -0.045) for z in (-0.105, -0.12))
 
 
+def palm_facing_pose(point: np.ndarray, approach: np.ndarray, axis: np.ndarray, tilt_deg: float,
+                     point_in_hand) -> np.ndarray:
+    """world_from_hand_base [4, 4]: the palm facing along ``approach`` (hand -x; the palm faces
+    -x of the hand base, stages/hand/model.py), the index-little line (hand y) along ``axis``
+    made orthogonal to it, turned by tilt_deg about that line (positive: fingertips toward the
+    approach), placed so that ``point`` (world, m) sits at ``point_in_hand`` (hand base, m)."""
+    x_hand = -unit(approach)
+    y_hand = unit(axis - (axis @ x_hand) * x_hand)
+    rot = _rotation(y_hand * np.radians(tilt_deg)) @ np.column_stack(
+        [x_hand, y_hand, np.cross(x_hand, y_hand)])  # fingers point along -z
+    pose = np.eye(4)
+    pose[:3, :3] = rot
+    pose[:3, 3] = point - rot @ np.asarray(point_in_hand, float)
+    return pose
+
+
 def power_starts(case: Case, p1_in_hand=POWER_P1_IN_HAND, tilts_deg=(0.0,)) -> list[Placement]:
     """Geometric seeds of a power grasp on the case's part: the palm faces the part from the
     side the wrist approaches (the wrist frame's z), the index-little line along the part's
@@ -182,22 +198,9 @@ def power_starts(case: Case, p1_in_hand=POWER_P1_IN_HAND, tilts_deg=(0.0,)) -> l
     J: the grasp type's own."""
     J = current_placement(case).J
     wrist = case.world_from_wrist
-    approach = wrist[:3, 2]
-    out = []
-    for sign in (1.0, -1.0):
-        y_hand = sign * unit(wrist[:3, 0] - (wrist[:3, 0] @ approach) * approach)
-        x_hand = -approach  # the palm faces -x of the hand base (stages/hand/model.py)
-        z_hand = np.cross(x_hand, y_hand)  # fingers point along -z
-        for at in p1_in_hand:
-            for tilt in tilts_deg:
-                pose = np.eye(4)
-                pose[:3, :3] = np.column_stack([x_hand, y_hand, z_hand])
-                pose[:3, 3] = case.p1 - pose[:3, :3] @ np.asarray(at, float)
-                rot = _rotation(y_hand * np.radians(tilt))  # about the part's axis
-                pose[:3, :3] = rot @ pose[:3, :3]
-                pose[:3, 3] = case.p1 + rot @ (pose[:3, 3] - case.p1)
-                out.append(Placement(pose, J.copy()))
-    return out
+    return [Placement(palm_facing_pose(case.p1, wrist[:3, 2], sign * wrist[:3, 0], tilt, at),
+                      J.copy())
+            for sign in (1.0, -1.0) for at in p1_in_hand for tilt in tilts_deg]
 
 
 def _rotation(rotvec: np.ndarray) -> np.ndarray:
