@@ -102,6 +102,8 @@ def _ik_record(result) -> dict:
 @stage(inputs=("frame", "klp"), params=GraspParams)
 def grasp(frame: Artifact, klp: Artifact, params: GraspParams) -> Output:
     from stages.hand import f2f, hand_template, wrist_from_hand_base
+    from stages.hand.execute import lying_scoop
+    from stages.hand.scoop import scoop_hand_pose
 
     g_t, g_f, g_r = klp.record["g_t"], klp.record["g_f"], klp.record["g_r"]
     g_a = klp.record.get("g_a")
@@ -122,6 +124,13 @@ def grasp(frame: Artifact, klp: Artifact, params: GraspParams) -> Output:
     world_from_wrist = world_from_template @ offset
     # the arm carries the hand by its base: world_from_hand_base = wrist @ wrist_from_hand_base
     world_from_hand = world_from_wrist @ wrist_from_hand
+    # a part lying on the table is scooped: its own hand pose and joint targets (scoop.py)
+    scoop = lying_scoop({"R": world_from_wrist[:3, :3], "T": world_from_wrist[:3, 3],
+                         "g_t": g_t, "g_r": g_r, "g_a": g_a, "kappa": klp.record["kappa"],
+                         "tau": klp.record["tau"]})
+    if scoop is not None:
+        world_from_hand = scoop_hand_pose(p1, world_from_wrist[:3, 0], scoop)
+        joints, forces = np.asarray(scoop.targets), np.asarray(scoop.force_n)
     approach = world_from_template[:3, 2]
     pregrasp_hand = world_from_hand.copy()
     pregrasp_hand[:3, 3] -= params.pregrasp_offset_m * approach
@@ -144,6 +153,7 @@ def grasp(frame: Artifact, klp: Artifact, params: GraspParams) -> Output:
         "J": np.asarray(joints, dtype=np.float64).tolist(),
         "F": np.asarray(forces, dtype=np.float64).tolist(),
         "plan": _jsonable(plan), "ik": ik,
+        "scoop": None if scoop is None else scoop.as_dict(),
         "p1": p1.tolist(), "p2": p2.tolist(), "p3": p3.tolist(),
     }
     arrays = {"world_from_wrist": world_from_wrist, "world_from_pregrasp": pregrasp,

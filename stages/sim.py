@@ -66,7 +66,8 @@ def sim(capture: Artifact, klp: Artifact, grasp: Artifact, params: SimParams) ->
                "functional_finger": g.get("g_r", "none"),
                "kappa": g.get("kappa", klp.record.get("kappa", "hold")),
                "part": g.get("g_a", klp.record.get("g_a")),
-               "tau": g.get("tau", klp.record.get("tau")), "J": g.get("J"), "F": g.get("F")}
+               "tau": g.get("tau", klp.record.get("tau")), "J": g.get("J"), "F": g.get("F"),
+               "scoop": g.get("scoop")}
     exec_params = SimExecParams(
         mount=params.mount, friction=params.friction, render=params.render,
         gravity_test=params.gravity_test, timestep=params.timestep,

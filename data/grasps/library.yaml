@@ -152,3 +152,30 @@ grasp_types:
     targets: [1.30, 0.30, 0.90, 0.90, 0.90, 0.90]
     tighten: []
     press: {actuator: middle, target_rad: 1.34}
+
+# A hold of a rod or handle lying on the table (approached within max_approach_deg of straight
+# down) is a table scoop instead of the grasp type's posture (stages/hand/scoop.py): palm down,
+# the hand's y along the part's axis, turned by tilt_deg about it (positive: fingertips down),
+# the part's top point p1 at p1_in_hand (m, hand base frame), fingers half curled beyond the
+# part and the opposed thumb hanging on its near side (preshape); while the fingers close to
+# targets, the hand slides by sweep_m (m, hand base frame: -z is along the fingers), so that
+# the thumb runs along the table under the part's near side and rolls it into the fingers.
+# force_n: fingertip force limits (N). Calibrated with stages.hand.lying_grid on the library
+# cases of stages.hand.fsr_cases (docs/results/sim.md, session 21); parts: per functional part.
+lying_scoop:
+  max_approach_deg: 30.0
+  default:   # the flashlight's body (28 mm)
+    tilt_deg: 8.0
+    p1_in_hand: [-0.031, 0.005, -0.125]
+    preshape: [1.30, 0.30, 0.50, 0.50, 0.50, 0.50]
+    targets: [1.30, 0.52, 1.20, 1.20, 1.20, 1.20]
+    force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
+    sweep_m: [0.0, 0.0, -0.06]
+  parts:
+    hammer_handle:   # thinner, on the table: the fingers closed to their limit, less tilt
+      tilt_deg: 2.0
+      p1_in_hand: [-0.034, 0.005, -0.125]
+      preshape: [1.30, 0.30, 0.50, 0.50, 0.50, 0.50]
+      targets: [1.30, 0.52, 1.34, 1.34, 1.34, 1.34]
+      force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
+      sweep_m: [0.0, 0.0, -0.06]

@@ -22,7 +22,9 @@ import numpy as np
 from stages.hand.library import f2f
 from stages.hand.model import AddObject, build_scene
 from stages.hand.phases import GraspPlan, PhaseTiming, Rollout, run_phases
-from stages.hand.templates import wrist_from_hand_base
+from stages.hand.scoop import (ScoopPosture, is_lying_hold, scoop_hand_pose, scoop_posture,
+                               scoop_tighten_delta)
+from stages.hand.templates import hand_template, wrist_from_hand_base
 from stages.hand.verdicts import VerdictParams, gravity_test, judge
 
 STRIP_PHASES = ("pre-grasp", "approach", "coarse grasp", "functional", "lift", "hold")
@@ -34,8 +36,8 @@ class SimExecParams:
 
     mount: Literal["floating", "franka"] = "floating"
     """floating: the hand base is a mocap body; franka: the same Cartesian path, and a Panda
-    (Pinocchio IK, example-robot-data URDF) must reach its 9 waypoints (arm links are not
-    simulated; reachability is a check of the verdict)."""
+    (Pinocchio IK, example-robot-data URDF) must reach its 9 waypoints (10 with a scoop's
+    sweep; arm links are not simulated; reachability is a check of the verdict)."""
     friction: float = 0.75
     """Sliding friction of hand, table and objects: the middle of the FSR trials'
     U(0.5, 1.0). At 0.85 and above the upright drill, held at the nominal pose with the
@@ -90,10 +92,33 @@ def normalise_grasp(grasp: dict) -> dict:
     return out
 
 
+def lying_scoop(grasp: dict) -> ScoopPosture | None:
+    """The scoop posture of a hold of a part lying on the table (stages/hand/scoop.py), None
+    for every other grasp. A grasp's own ``scoop`` (a posture dict, a calibration probe's)
+    replaces the library's; ``scoop: False`` turns it off."""
+    grasp = normalise_grasp(grasp)
+    if grasp.get("scoop") is False or not is_lying_hold(
+            grasp.get("kappa", "hold"), grasp.get("tau"), np.asarray(grasp["R"], float)[:, 2]):
+        return None
+    if isinstance(grasp.get("scoop"), dict):
+        return ScoopPosture.from_dict(grasp["scoop"])
+    return scoop_posture(grasp.get("part"))
+
+
+def grasp_p1(grasp: dict) -> np.ndarray:
+    """The functional keypoint p1 [3] of a grasp dict: L13 along the wrist z from T (= p3)."""
+    grasp = normalise_grasp(grasp)
+    l13 = hand_template(grasp["grasp_type"], grasp.get("functional_finger", "none"))["L13"]
+    return np.asarray(grasp["T"], float) + np.asarray(grasp["R"], float)[:, 2] * l13
+
+
 def hand_base_pose(grasp: dict) -> np.ndarray:
     """world_from_hand_base [4, 4] of a grasp dict (R, T, grasp_type or g_t, functional_finger
-    or g_r, part or g_a)."""
+    or g_r, part or g_a; kappa and tau decide a lying part's scoop)."""
     grasp = normalise_grasp(grasp)
+    posture = lying_scoop(grasp)
+    if posture is not None:  # the part's axis is the wrist x (the local frame's y)
+        return scoop_hand_pose(grasp_p1(grasp), np.asarray(grasp["R"], float)[:, 0], posture)
     world_from_wrist = np.eye(4)
     world_from_wrist[:3, :3] = np.asarray(grasp["R"], float)
     world_from_wrist[:3, 3] = np.asarray(grasp["T"], float)
@@ -140,11 +165,16 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     g_t, g_r = grasp["grasp_type"], grasp.get("functional_finger", "none")
     kappa = grasp.get("kappa", "hold")
     J, F, plan = f2f(g_t, grasp.get("force", "strong"), g_r, grasp.get("part"))
+    preshape, tighten_delta, sweep = plan["preshape"], plan["tighten_delta"], None
+    posture = lying_scoop(grasp)
+    if posture is not None:
+        J, F, preshape = (np.asarray(v, float) for v in (posture.targets, posture.force_n,
+                                                         posture.preshape))
+        tighten_delta, sweep = scoop_tighten_delta(posture), np.asarray(posture.sweep_m, float)
     if grasp.get("J") is not None:
         J = np.asarray(grasp["J"], float)
     if grasp.get("F") is not None:
         F = np.asarray(grasp["F"], float)
-    preshape = plan["preshape"]
     if grasp.get("preshape") is not None:  # a calibration probe's own pre-grasp posture
         preshape = np.asarray(grasp["preshape"], float)
     scene = build_scene(scene_objects, friction=params.friction, add_object=add_object,
@@ -160,9 +190,9 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     twist = plan["twist_rad"] if kappa == "open" else 0.0
     exec_plan = GraspPlan(
         world_from_hand_base=hand_pose, approach_world=approach, preshape=preshape,
-        targets=J, tighten_delta=plan["tighten_delta"], press_targets=press,
+        targets=J, tighten_delta=tighten_delta, press_targets=press,
         force_limits_n=F, tighten=not plan["tool_use"], twist_rad=twist,
-        twist_point=np.asarray(grasp["T"], float))
+        twist_point=np.asarray(grasp["T"], float), sweep_hand_m=sweep)
     reach = None
     if params.mount == "franka":
         # The hand follows the same straight Cartesian path; the arm must reach every waypoint.
@@ -171,8 +201,12 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
             pose = hand_pose.copy()
             pose[:3, 3] -= approach * params.timing.pregrasp_offset_m * (1 - u)
             waypoints.append(pose)
+        closed = hand_pose.copy()  # where the close ends: a scoop's sweep moves the hand
+        if sweep is not None:
+            closed[:3, 3] += hand_pose[:3, :3] @ sweep
+            waypoints.append(closed.copy())
         for u in np.linspace(0.25, 1.0, 4):
-            pose = hand_pose.copy()
+            pose = closed.copy()
             pose[2, 3] += params.timing.lift_m * u
             waypoints.append(pose)
         reach = _franka_reachability(waypoints, params.franka_base_xyz_m,

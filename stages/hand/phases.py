@@ -101,6 +101,10 @@ class GraspPlan:
     """Functional wrist twist (open): rotation of the hand about the approach axis through
     ``twist_point`` (world, m)."""
     twist_point: np.ndarray | None = None
+    sweep_hand_m: np.ndarray | None = None
+    """Sweep of the coarse grasp [3] (m, hand base frame): the hand moves by this while the
+    fingers close, with the same ramp, and the later phases start where it ends (a part lying
+    on the table is scooped: the fingertips follow the table under it as the hand rises)."""
 
 
 def _hand_part_table(scene: SimScene) -> np.ndarray:
@@ -191,7 +195,20 @@ def run_phases(scene: SimScene, plan: GraspPlan, target: str, timing: PhaseTimin
     # Approach: slide in along the approach axis over 80 % of the phase, then settle.
     step(1, n(timing.approach_s), hand_pose_at=lambda u: offset_pose(
         timing.pregrasp_offset_m * (1 - min(1.0, u / 0.8))))
-    step(2, n(timing.close_s), ctrl_at=ramp(plan.preshape, plan.targets, 0.5))
+    if plan.sweep_hand_m is not None:
+        shift_world = grasp_pose[:3, :3] @ np.asarray(plan.sweep_hand_m, float)
+        start_pose = grasp_pose.copy()
+
+        def swept(u: float) -> np.ndarray:
+            pose = start_pose.copy()
+            pose[:3, 3] += shift_world * min(1.0, u / 0.5)
+            return pose
+
+        step(2, n(timing.close_s), hand_pose_at=swept,
+             ctrl_at=ramp(plan.preshape, plan.targets, 0.5))
+        grasp_pose = swept(1.0)
+    else:
+        step(2, n(timing.close_s), ctrl_at=ramp(plan.preshape, plan.targets, 0.5))
     tightened = plan.targets + (plan.tighten_delta if plan.tighten else 0.0)
     step(3, n(timing.tighten_s), ctrl_at=ramp(plan.targets, tightened))
     pressed = np.where(np.isnan(plan.press_targets), tightened, plan.press_targets)

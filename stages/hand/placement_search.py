@@ -21,7 +21,9 @@ The candidate is executed exactly as the pipeline would execute it once calibrat
 R, T (from the ideal keypoints) stay, and the candidate's wrist_from_hand_base is put in place
 of the grasp type's calibration for the duration of the evaluation (in memory only). Store the
 result with stages/hand/calibrate.py (CALIBRATIONS: p1, local frame, world_from_hand_base) and
-J in data/grasps/library.yaml.
+J in data/grasps/library.yaml. A hold of a part lying on the table is executed as a table
+scoop (stages/hand/scoop.py, calibrated with stages.hand.lying_grid), not through the grasp
+type's placement; the search turns the scoop off (``scoop: False``) to search that placement.
 
 ``--start power``: a geometric seed for power grasps, the palm facing the part with the part's
 axis along the index-little line, from the side the wrist frame approaches (see power_starts).
@@ -38,8 +40,10 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from stages.geometry.primitives import unit
-from stages.hand.execute import SimExecParams, evaluate_fsr, hand_base_pose, normalise_grasp
+from stages.hand.execute import (SimExecParams, evaluate_fsr, grasp_p1, hand_base_pose,
+                                 normalise_grasp)
 from stages.hand.library import CTRL_HIGH, CTRL_LOW, f2f
+from stages.hand.scoop import palm_facing_pose
 from stages.hand.templates import hand_template, load_templates
 
 
@@ -131,9 +135,7 @@ class Case:
     @property
     def p1(self) -> np.ndarray:
         """The functional keypoint [3]: L13 along the wrist z from T (= p3)."""
-        g = normalise_grasp(self.grasp)
-        l13 = hand_template(g["grasp_type"], g.get("functional_finger", "none"))["L13"]
-        return self.world_from_wrist[:3, 3] + self.world_from_wrist[:3, 2] * l13
+        return grasp_p1(self.grasp)
 
 
 def calibration_entry(case: Case, placement: Placement, source: str) -> dict:
@@ -161,7 +163,7 @@ def current_placement(case: Case) -> Placement:
     g = case.grasp
     J, _, _ = f2f(g["grasp_type"], g.get("force", "strong"), g.get("functional_finger"),
                   g.get("part"))
-    return Placement(hand_base_pose(g), J)
+    return Placement(hand_base_pose(dict(g, scoop=False)), J)
 
 
 # Where p1 (the part's near surface point) sits in the hand base frame in the power seeds (m).
@@ -170,22 +172,6 @@ def current_placement(case: Case) -> Placement:
 # (x ~ -0.02); a part lying on the table must have its equator there (its top at x ~ -0.04),
 # or the fingers only press it onto the table.
 POWER_P1_IN_HAND = tuple((x, 0.0, z) for x in (-0.02, -0.035, -0.045) for z in (-0.105, -0.12))
-
-
-def palm_facing_pose(point: np.ndarray, approach: np.ndarray, axis: np.ndarray, tilt_deg: float,
-                     point_in_hand) -> np.ndarray:
-    """world_from_hand_base [4, 4]: the palm facing along ``approach`` (hand -x; the palm faces
-    -x of the hand base, stages/hand/model.py), the index-little line (hand y) along ``axis``
-    made orthogonal to it, turned by tilt_deg about that line (positive: fingertips toward the
-    approach), placed so that ``point`` (world, m) sits at ``point_in_hand`` (hand base, m)."""
-    x_hand = -unit(approach)
-    y_hand = unit(axis - (axis @ x_hand) * x_hand)
-    rot = _rotation(y_hand * np.radians(tilt_deg)) @ np.column_stack(
-        [x_hand, y_hand, np.cross(x_hand, y_hand)])  # fingers point along -z
-    pose = np.eye(4)
-    pose[:3, :3] = rot
-    pose[:3, 3] = point - rot @ np.asarray(point_in_hand, float)
-    return pose
 
 
 def power_starts(case: Case, p1_in_hand=POWER_P1_IN_HAND, tilts_deg=(0.0,)) -> list[Placement]:
@@ -290,7 +276,7 @@ def evaluate_placement(case: Case, placement: Placement, trials: int, seed: int,
     """``placement`` scored on ``trials`` jittered trials (evaluate_fsr, seed ``seed``); with
     a frame error (SearchParams.frame_turn_deg, frame_shift_m) trial k runs on the k-th of
     frame_errors(..., seed), the hand placed relative to that erred wrist frame."""
-    grasp = dict(case.grasp, J=np.asarray(placement.J, float).tolist())
+    grasp = dict(case.grasp, J=np.asarray(placement.J, float).tolist(), scoop=False)
     with placement_in_place(case, placement.world_from_hand_base):
         if frame_turn_deg <= 0 and frame_shift_m <= 0:
             verdicts = evaluate_fsr(case.objects, case.target, grasp, trials=trials, seed=seed,

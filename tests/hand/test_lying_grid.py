@@ -1,13 +1,19 @@
-"""The lying-part grid probe (stages/hand/lying_grid.py): its poses put the part where asked,
-and the executor runs the probe's own pre-grasp posture."""
+"""The table scoop of a lying part (stages/hand/scoop.py) and its grid probe
+(stages/hand/lying_grid.py): which holds scoop, where the hand goes, and that the sweep is what
+lifts the lying flashlight."""
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from stages.hand.execute import SimExecParams, execute_grasp
-from stages.hand.lying_grid import GridPoint, evaluate_point, grid_pose, lying_part_axis
+from stages.hand.execute import SimExecParams, execute_grasp, grasp_p1, hand_base_pose, lying_scoop
+from stages.hand.lying_grid import GridPoint, evaluate_point, lying_axis
 from stages.hand.placement_search import load_case
+from stages.hand.scoop import ScoopPosture, is_lying_hold, scoop_hand_pose, scoop_posture
+
+NOMINAL = SimExecParams(render=False)
 
 
 @pytest.fixture(scope="module")
@@ -15,55 +21,72 @@ def flashlight():
     return load_case("hold_flashlight")
 
 
-def test_the_lying_flashlight_axis_is_horizontal_and_its_centre_below_its_top(flashlight):
-    centre, axis, radius = lying_part_axis(flashlight)
-    assert abs(axis[2]) < 1e-6 and np.isclose(np.linalg.norm(axis), 1.0)
-    # the flashlight's body (stages/scene/primitives.py) is a 28 mm cylinder on a 40 mm head
-    assert 0.012 < radius < 0.016
-    assert np.allclose(centre, flashlight.p1 - [0.0, 0.0, radius])
+def test_only_holds_of_lying_rods_and_handles_scoop(flashlight):
+    down, side = np.array([0.0, 0.0, -1.0]), np.array([1.0, 0.0, 0.0])
+    tilted = np.array([np.sin(np.radians(20)), 0.0, -np.cos(np.radians(20))])
+    assert is_lying_hold("hold", "rod", down) and is_lying_hold("hold", "handle", tilted)
+    assert not is_lying_hold("hold", "rod", side)          # a standing part: from the side
+    assert not is_lying_hold("click", "rod", down)
+    assert not is_lying_hold("hold", "surface", down)
+    assert lying_scoop(flashlight.grasp) is not None
+    assert lying_scoop(dict(flashlight.grasp, scoop=False)) is None
+    assert lying_scoop(load_case("hold_bottle").grasp) is None
 
 
-@pytest.mark.parametrize("tilt", [0.0, 20.0, -20.0])
-def test_grid_pose_puts_the_centre_at_the_asked_hand_point(flashlight, tilt):
-    centre, axis, _ = lying_part_axis(flashlight)
-    at = (-0.05, 0.005, -0.13)
-    pose = grid_pose(centre, axis, tilt, at)
-    assert np.allclose(np.linalg.inv(pose)[:3, :3] @ centre + np.linalg.inv(pose)[:3, 3], at)
+@pytest.mark.parametrize("tilt", [0.0, 8.0, -20.0])
+def test_the_scoop_pose_puts_p1_at_its_hand_point_palm_down_along_the_axis(tilt):
+    p1, axis = np.array([0.1, -0.05, 0.03]), np.array([0.6, 0.8, 0.0])
+    posture = replace(scoop_posture(None), tilt_deg=tilt)
+    pose = scoop_hand_pose(p1, axis, posture)
+    hand_from_world = np.linalg.inv(pose)
+    assert np.allclose(hand_from_world[:3, :3] @ p1 + hand_from_world[:3, 3], posture.p1_in_hand)
     rot = pose[:3, :3]
     assert np.allclose(rot.T @ rot, np.eye(3)) and np.isclose(np.linalg.det(rot), 1.0)
-    assert np.isclose(abs(rot[:, 1] @ axis), 1.0)           # index-little line along the part
+    assert np.isclose(rot[:, 1] @ axis, 1.0)                # index-little line along the part
     palm_normal, fingers = -rot[:, 0], -rot[:, 2]
-    assert np.isclose(palm_normal[2], -np.cos(np.radians(tilt)))  # palm down at tilt 0
-    # positive tilt: fingertips down
-    assert np.sign(round(fingers[2], 9)) == -np.sign(tilt)
+    assert np.isclose(palm_normal[2], -np.cos(np.radians(tilt)))
+    assert np.sign(round(fingers[2], 9)) == -np.sign(tilt)   # positive tilt: fingertips down
 
 
-def test_the_executor_runs_the_probe_preshape(flashlight):
-    pre = [1.3, 0.33, 0.1, 0.0, 0.0, 0.2]
-    grasp = dict(flashlight.grasp, preshape=pre)
-    rollout = execute_grasp(flashlight.objects, flashlight.target, grasp,
-                            SimExecParams(render=False, gravity_test=False)).rollout
-    assert np.allclose(rollout.ctrl[0], pre)
-    plain = execute_grasp(flashlight.objects, flashlight.target, flashlight.grasp,
-                          SimExecParams(render=False, gravity_test=False)).rollout
-    assert not np.allclose(plain.ctrl[0], pre)
+def test_a_lying_hold_is_placed_by_its_scoop(flashlight):
+    posture = lying_scoop(flashlight.grasp)
+    expected = scoop_hand_pose(grasp_p1(flashlight.grasp), flashlight.world_from_wrist[:3, 0],
+                               posture)
+    assert np.allclose(hand_base_pose(flashlight.grasp), expected)
+
+
+def test_a_bad_posture_is_refused():
+    entry = scoop_posture(None).as_dict()
+    with pytest.raises(ValueError, match="preshape"):
+        ScoopPosture.from_dict(dict(entry, preshape=[1.3, 0.9, 0, 0, 0, 0]))
+    with pytest.raises(ValueError, match="sweep_m"):
+        ScoopPosture.from_dict(dict(entry, sweep_m=[0.0, -0.06]))
+
+
+def test_the_sweep_is_what_lifts_the_lying_flashlight(flashlight):
+    scooped = execute_grasp(flashlight.objects, flashlight.target, flashlight.grasp, NOMINAL)
+    assert scooped.verdict["checks"]["held_2s"] and scooped.verdict["rise_m"] > 0.10
+    # the scoop's first control step is its own pre-grasp posture
+    assert np.allclose(scooped.rollout.ctrl[0], lying_scoop(flashlight.grasp).preshape)
+    still = dict(lying_scoop(flashlight.grasp).as_dict(), sweep_m=[0.0, 0.0, 0.0])
+    closed = execute_grasp(flashlight.objects, flashlight.target,
+                           dict(flashlight.grasp, scoop=still), NOMINAL)
+    assert not closed.verdict["checks"]["held_2s"] and closed.verdict["rise_m"] < 0.05
 
 
 def test_a_point_far_above_the_part_holds_nothing(flashlight):
-    point = GridPoint(0.0, (-0.20, 0.005, -0.13), 0.3, 0.4, 0.9, 10.0)
+    point = GridPoint(8.0, (-0.20, 0.005, -0.125), 0.3, 0.52, 0.5, 1.2, 10.0, -0.06)
     res = evaluate_point(flashlight, point, trials=1, seed=1)
     assert res["fsr"] == 0.0 and res["hold_rate"] == 0.0 and res["score"] < 0.1
-    assert res["centre_in_hand"] == (-0.20, 0.005, -0.13)
+    assert res["p1_in_hand"] == (-0.20, 0.005, -0.125)
 
 
 def test_the_end_on_strip_looks_along_the_part(flashlight):
     from stages.hand.lying_grid import end_on_strip
 
-    point = GridPoint(0.0, (-0.056, 0.005, -0.135), 0.3, 0.35, 0.9, 10.0)
-    png, verdict = end_on_strip(flashlight, point, size=(160, 120))
+    png, verdict = end_on_strip(flashlight, size=(160, 120))
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and "rise_m" in verdict
     # the same execution through the default camera and through the end-on one
-    from stages.hand.execute import SimExecParams, execute_grasp
     runs = [execute_grasp(flashlight.objects, flashlight.target, flashlight.grasp,
                           SimExecParams(render_size=(160, 120), strip_view=view))
             for view in (None, (0.0, -3.0, 4.0))]
@@ -73,4 +96,4 @@ def test_the_end_on_strip_looks_along_the_part(flashlight):
 
 def test_a_standing_part_is_refused():
     with pytest.raises(ValueError, match="not lying"):
-        lying_part_axis(load_case("hold_bottle"))
+        lying_axis(load_case("hold_bottle"))

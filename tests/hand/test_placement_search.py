@@ -51,7 +51,7 @@ def test_candidates_stay_in_their_ranges(hammer):
 
 
 def test_the_candidate_placement_is_executed_and_then_removed(hammer):
-    g = hammer.grasp
+    g = dict(hammer.grasp, scoop=False)  # the template placement, not the lying part's scoop
     before = wrist_from_hand_base(g["grasp_type"], "none", g["part"])
     target = hand_base_pose(g).copy()
     target[:3, 3] += [0.0, 0.0, 0.05]
