@@ -75,7 +75,8 @@ def evaluate_point(case: Case, point: GridPoint, trials: int, seed: int) -> dict
     verdicts = evaluate_fsr(case.objects, case.target, probe_grasp(case, point), trials=trials,
                             seed=seed, params=SimExecParams(render=False),
                             add_object=case.add_object)["per_trial"]
-    return {**point.__dict__, "score": round(float(np.mean([trial_score(v) for v in verdicts])), 4),
+    score = float(np.mean([trial_score(v) for v in verdicts]))
+    return {**point.__dict__, "score": round(score, 4),
             "fsr": float(np.mean([v["success"] for v in verdicts])),
             "hold_rate": float(np.mean([v["checks"]["held_2s"] for v in verdicts]))}
 

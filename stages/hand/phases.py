@@ -103,8 +103,8 @@ class GraspPlan:
     twist_point: np.ndarray | None = None
     sweep_hand_m: np.ndarray | None = None
     """Sweep of the coarse grasp [3] (m, hand base frame): the hand moves by this while the
-    fingers close, with the same ramp, and the later phases start where it ends (a part lying
-    on the table is scooped: the fingertips follow the table under it as the hand rises)."""
+    fingers close, with the same ramp, and the later phases start where it ends (the table
+    scoop of a lying part, stages/hand/scoop.py: the thumb runs along the table under it)."""
 
 
 def _hand_part_table(scene: SimScene) -> np.ndarray:
