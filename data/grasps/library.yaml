@@ -156,24 +156,29 @@ grasp_types:
 # A hold of a rod or handle lying on the table (approached within max_approach_deg of straight
 # down) is a table scoop instead of the grasp type's posture (stages/hand/scoop.py): palm down,
 # the hand's y along the part's axis, turned by tilt_deg about it (positive: fingertips down),
-# the part's top point p1 at p1_in_hand (m, hand base frame), fingers half curled beyond the
-# part and the opposed thumb hanging on its near side (preshape); while the fingers close to
+# the part's top point p1 at p1_in_hand (m, hand base frame; with table_depth_m its x is the
+# table's depth below the hand base plus p1's height above the table, so that the fingers meet
+# the table alike for thick and thin parts), fingers half curled beyond the part and the
+# opposed thumb hanging on its near side (preshape); while the fingers close to
 # targets, the hand slides by sweep_m (m, hand base frame: -z is along the fingers), so that
 # the thumb runs along the table under the part's near side and rolls it into the fingers.
 # force_n: fingertip force limits (N). Calibrated with stages.hand.lying_grid on the library
-# cases of stages.hand.fsr_cases (docs/results/sim.md, session 21); parts: per functional part.
+# cases of stages.hand.fsr_cases (docs/results/sim.md, session 21): one posture for the
+# flashlight, hammer and umbrella; parts: optional postures per functional part (g_a).
 lying_scoop:
   max_approach_deg: 30.0
-  default:   # the flashlight's body (28 mm)
-    tilt_deg: 8.0
-    p1_in_hand: [-0.031, 0.005, -0.125]
+  default:
+    tilt_deg: 5.0
+    table_depth_m: -0.066
+    p1_in_hand: [-0.036, 0.005, -0.125]   # x replaced by table_depth_m + p1's height
     preshape: [1.30, 0.30, 0.50, 0.50, 0.50, 0.50]
     targets: [1.30, 0.52, 1.20, 1.20, 1.20, 1.20]
     force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
     sweep_m: [0.0, 0.0, -0.06]
   parts:
-    hammer_handle:   # thinner, on the table: the fingers closed to their limit, less tilt
+    hammer_handle:   # less tilt, fingers to their limit: 0.4 against the default's 0.1-0.4
       tilt_deg: 2.0
+      table_depth_m: -0.063
       p1_in_hand: [-0.034, 0.005, -0.125]
       preshape: [1.30, 0.30, 0.50, 0.50, 0.50, 0.50]
       targets: [1.30, 0.52, 1.34, 1.34, 1.34, 1.34]

@@ -1,9 +1,10 @@
 """Grid probe of table-scoop postures for a part lying on the table (calibration tool).
 
     MUJOCO_GL=egl .venv/bin/python -m stages.hand.lying_grid --case hold_flashlight \
-        [--tilts 5,8,11] [--xs -0.025,-0.028] [--zs -0.125,-0.135] [--thumb-pre 0.3] \
-        [--thumb-close 0.22] [--finger-pre 0.5] [--fingers 1.2,1.34] [--finger-force 10] \
-        [--sweeps -0.04,-0.06] [--trials 2] [--workers 2] [--json out.json] [--picture end_on.png]
+        [--tilts 5,8,11] [--xs -0.025,-0.028 | --table-depths -0.065] [--zs -0.125,-0.135] \
+        [--thumb-pre 0.3] [--thumb-close 0.22] [--finger-pre 0.5] [--fingers 1.2,1.34] \
+        [--finger-force 10] [--sweeps -0.04,-0.06] [--trials 2] [--workers 2] \
+        [--json out.json] [--picture end_on.png]
 
 A lying part is held by the table scoop of stages/hand/scoop.py; this probe lays a regular
 grid over its posture. Every point puts the part's top p1 at (x, y, z) of the hand base frame
@@ -47,13 +48,16 @@ class GridPoint:
     finger_rad: float
     finger_force_n: float
     sweep_z_m: float
+    table_depth_m: float | None = None
+    """Where set, the table's depth below the hand base (m), which replaces p1_in_hand's x."""
 
     def posture(self) -> ScoopPosture:
         return ScoopPosture(
             self.tilt_deg, tuple(self.p1_in_hand),
             (THUMB_YAW_OPPOSED, self.thumb_pre_rad) + (self.finger_pre_rad,) * 4,
             (THUMB_YAW_OPPOSED, self.thumb_rad) + (self.finger_rad,) * 4,
-            (10.0, 10.0) + (self.finger_force_n,) * 4, (0.0, 0.0, self.sweep_z_m))
+            (10.0, 10.0) + (self.finger_force_n,) * 4, (0.0, 0.0, self.sweep_z_m),
+            self.table_depth_m)
 
 
 def lying_axis(case: Case) -> np.ndarray:
@@ -121,6 +125,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--tilts", type=_floats, default=[5.0, 8.0, 11.0], help="deg")
     ap.add_argument("--xs", type=_floats, default=[-0.025, -0.028, -0.031],
                     help="the part's top below the hand base, hand base x (m)")
+    ap.add_argument("--table-depths", type=_floats, default=None,
+                    help="the table's depth below the hand base (m, hand x); replaces --xs: "
+                         "p1 sits at it plus its height above the table")
     ap.add_argument("--zs", type=_floats, default=[-0.125, -0.135],
                     help="the part's top along the fingers, hand base z (m)")
     ap.add_argument("--y", type=float, default=0.005, help="hand base y of the top (m)")
@@ -144,9 +151,13 @@ def main(argv: list[str] | None = None) -> None:
         lying_axis(load_case(args.case))  # fail early on an unknown or standing case
     except ValueError as exc:
         raise SystemExit(str(exc)) from None
-    points = [GridPoint(t, (x, args.y, z), pre, min(pre + d, 0.52), fpre, f, force, sweep)
-              for t, x, z, pre, d, fpre, f, force, sweep in itertools.product(
-                  args.tilts, args.xs, args.zs, args.thumb_pre, args.thumb_close,
+    # with table depths, x is not used (0) and each depth is a grid axis in its place
+    depths = args.table_depths or [None]
+    xs = [0.0] if args.table_depths else args.xs
+    points = [GridPoint(t, (x, args.y, z), pre, min(pre + d, 0.52), fpre, f, force, sweep,
+                        depth)
+              for t, x, depth, z, pre, d, fpre, f, force, sweep in itertools.product(
+                  args.tilts, xs, depths, args.zs, args.thumb_pre, args.thumb_close,
                   args.finger_pre, args.fingers, args.finger_force, args.sweeps)]
     jobs = [(p, args.trials, args.seed) for p in points]
     results = []

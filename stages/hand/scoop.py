@@ -32,7 +32,13 @@ class ScoopPosture:
     """One scoop: the hand's turn about the part's axis (deg, positive: fingertips down), where
     the part's top point p1 sits in the hand base frame (m; fingers -z, palm -x, index +y),
     the pre-grasp and coarse-grasp actuator targets (rad), the fingertip force limits (N) and
-    the sweep of the hand during the close (m, hand base frame)."""
+    the sweep of the hand during the close (m, hand base frame).
+
+    table_depth_m: where set, the table plane's depth below the hand base (m, hand x)
+    replaces p1_in_hand's x: p1 then sits at that depth plus its own height above the table,
+    so that the fingers curl the same way over the table whatever the part's thickness (the
+    flashlight's, hammer's and umbrella's best postures all had the table 6.3-6.5 cm below
+    the hand base)."""
 
     tilt_deg: float
     p1_in_hand: tuple[float, float, float]
@@ -40,11 +46,14 @@ class ScoopPosture:
     targets: tuple[float, ...]
     force_n: tuple[float, ...]
     sweep_m: tuple[float, float, float]
+    table_depth_m: float | None = None
 
     @classmethod
     def from_dict(cls, entry: dict) -> "ScoopPosture":
+        depth = entry.get("table_depth_m")
         posture = cls(float(entry["tilt_deg"]), *(tuple(float(v) for v in entry[k]) for k in (
-            "p1_in_hand", "preshape", "targets", "force_n", "sweep_m")))
+            "p1_in_hand", "preshape", "targets", "force_n", "sweep_m")),
+            table_depth_m=None if depth is None else float(depth))
         for key in ("preshape", "targets"):
             vec = np.asarray(getattr(posture, key))
             if vec.shape != (6,) or np.any(vec < CTRL_LOW) or np.any(vec > CTRL_HIGH + 1e-9):
@@ -95,12 +104,21 @@ def palm_facing_pose(point: np.ndarray, approach: np.ndarray, axis: np.ndarray, 
     return pose
 
 
+def scoop_p1_in_hand(p1_world: np.ndarray, posture: ScoopPosture) -> np.ndarray:
+    """Where p1 sits in the hand base frame [3] (m): the posture's p1_in_hand, its x taken from
+    the table depth where the posture has one (the table frame's z = 0 is the table top)."""
+    at = np.asarray(posture.p1_in_hand, float).copy()
+    if posture.table_depth_m is not None:
+        at[0] = posture.table_depth_m + float(np.asarray(p1_world, float)[2])
+    return at
+
+
 def scoop_hand_pose(p1_world: np.ndarray, axis_world: np.ndarray, posture: ScoopPosture
                     ) -> np.ndarray:
     """world_from_hand_base [4, 4]: palm down (hand -x = world down) with the hand's y along
-    the part's axis, turned by the posture's tilt about it, p1 at the posture's p1_in_hand."""
+    the part's axis, turned by the posture's tilt about it, p1 at scoop_p1_in_hand."""
     return palm_facing_pose(np.asarray(p1_world, float), DOWN, np.asarray(axis_world, float),
-                            posture.tilt_deg, posture.p1_in_hand)
+                            posture.tilt_deg, scoop_p1_in_hand(p1_world, posture))
 
 
 def scoop_tighten_delta(posture: ScoopPosture) -> np.ndarray:

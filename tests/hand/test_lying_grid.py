@@ -11,7 +11,8 @@ import pytest
 from stages.hand.execute import SimExecParams, execute_grasp, grasp_p1, hand_base_pose, lying_scoop
 from stages.hand.lying_grid import GridPoint, evaluate_point, lying_axis
 from stages.hand.placement_search import load_case
-from stages.hand.scoop import ScoopPosture, is_lying_hold, scoop_hand_pose, scoop_posture
+from stages.hand.scoop import (ScoopPosture, is_lying_hold, scoop_hand_pose, scoop_p1_in_hand,
+                               scoop_posture)
 
 NOMINAL = SimExecParams(render=False)
 
@@ -39,13 +40,26 @@ def test_the_scoop_pose_puts_p1_at_its_hand_point_palm_down_along_the_axis(tilt)
     posture = replace(scoop_posture(None), tilt_deg=tilt)
     pose = scoop_hand_pose(p1, axis, posture)
     hand_from_world = np.linalg.inv(pose)
-    assert np.allclose(hand_from_world[:3, :3] @ p1 + hand_from_world[:3, 3], posture.p1_in_hand)
+    assert np.allclose(hand_from_world[:3, :3] @ p1 + hand_from_world[:3, 3],
+                       scoop_p1_in_hand(p1, posture))
     rot = pose[:3, :3]
     assert np.allclose(rot.T @ rot, np.eye(3)) and np.isclose(np.linalg.det(rot), 1.0)
     assert np.isclose(rot[:, 1] @ axis, 1.0)                # index-little line along the part
     palm_normal, fingers = -rot[:, 0], -rot[:, 2]
     assert np.isclose(palm_normal[2], -np.cos(np.radians(tilt)))
     assert np.sign(round(fingers[2], 9)) == -np.sign(tilt)   # positive tilt: fingertips down
+
+
+def test_a_table_depth_keeps_the_hand_at_one_height_above_the_table():
+    posture = replace(scoop_posture(None), tilt_deg=0.0, table_depth_m=-0.066)
+    axis = np.array([1.0, 0.0, 0.0])
+    for height in (0.02, 0.04):          # a thin and a thick part's top above the table
+        p1 = np.array([0.0, 0.0, height])
+        assert np.isclose(scoop_p1_in_hand(p1, posture)[0], -0.066 + height)
+        pose = scoop_hand_pose(p1, axis, posture)
+        assert np.isclose(pose[2, 3], 0.066)   # the hand base 6.6 cm above the table top
+    fixed = replace(posture, table_depth_m=None)
+    assert np.allclose(scoop_p1_in_hand(np.array([0.0, 0.0, 0.04]), fixed), fixed.p1_in_hand)
 
 
 def test_a_lying_hold_is_placed_by_its_scoop(flashlight):
