@@ -59,6 +59,11 @@ class FrameParams:
     """Hold of a standing rod whose fitted axis is within this many degrees of the table
     normal: the axis is the normal (a body standing on its base; the line fits of the bottle's
     and the sprayer's Gaussians are 8-13 deg off it); 0: the fitted axis."""
+    top_percentile: float = 95.0
+    """Hold of a rod lying on the table (approached from above): p1 moves to the part's
+    Gaussian within half the neighbourhood of the vertical line through the queried p1 at this
+    percentile of height; 100: the highest one, which a single stray Gaussian decides (the
+    umbrella scene's hammer: 1 cm above its handle's top, an LSR miss)."""
     press_face_fraction: float = 0.35
     """Press of a handle: p1 moves to the centroid of this fraction of the part's Gaussians
     furthest along z (the trigger face the finger pulls back), then along x onto the plane

@@ -101,6 +101,10 @@ class FrameFitParams:
         degrees of the table normal) takes the table normal as its axis: a body standing on its
         base stands along the normal, and the line fit of its Gaussians is noisier than that
         (the bottle's and the sprayer's: 8-13 deg off); 0: the fitted axis.
+    top_percentile: a rod held from above (hold x lying rod): p1 moves to the part point
+        within half the neighbourhood of the vertical line through p1 at this percentile of
+        height; 100: the highest point, which one stray Gaussian above the part decides (the
+        umbrella scene's hammer: 1 cm above its handle's top).
     """
 
     neighbourhood_m: float = 0.04
@@ -116,6 +120,7 @@ class FrameFitParams:
     hold_from_behind: bool = True
     press_face_fraction: float = 0.35
     upright_rod_deg: float = 20.0
+    top_percentile: float = 95.0
 
 
 PRESS_MAX_SIDE_SHIFT_M = 0.015
@@ -291,14 +296,19 @@ def _slice_axis(points: np.ndarray, axis: np.ndarray, up: np.ndarray, min_points
     return (line if line @ axis >= 0 else -line), centres.mean(axis=0)
 
 
-def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, radius_m: float) -> np.ndarray:
-    """The highest of the points within radius_m of the vertical line through p1 (else p1)."""
+def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, radius_m: float,
+               percentile: float = 100.0) -> np.ndarray:
+    """The point at ``percentile`` of height (100: the highest) among the points within
+    radius_m of the vertical line through p1 (else p1)."""
     d = points - p1
     near = np.linalg.norm(d - np.outer(d @ up, up), axis=1) <= radius_m
     if not near.any():
         return p1
     candidates = points[near]
-    return candidates[int(np.argmax(candidates @ up))].copy()
+    heights = candidates @ up
+    order = np.argsort(heights, kind="stable")
+    rank = int(round(float(np.clip(percentile, 0.0, 100.0)) / 100.0 * (len(order) - 1)))
+    return candidates[order[rank]].copy()
 
 
 def _section_widths(points: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, float]:
@@ -469,7 +479,8 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
             z = -up
             # a hand coming from above grasps the top of the rod: p1 (a centroid snapped to
             # any visible side) moves to the part's highest point within one radius of it
-            p1 = _top_above(part_points, p1, up, params.neighbourhood_m / 2)
+            p1 = _top_above(part_points, p1, up, params.neighbourhood_m / 2,
+                            params.top_percentile)
     elif z_rule in ("radial", "radial_tool"):
         source = part_points if z_rule == "radial" else local
         axis, centre, radius = _handle_fit(source, p, notes, up)

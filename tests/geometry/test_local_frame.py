@@ -36,6 +36,26 @@ def test_hold_rod_z_is_gravity_y_is_rod_axis_towards_head():
     assert _deg(rot[:, 1], tool["handle_axis"]) < 3
 
 
+def test_hold_lying_rod_takes_p1_at_its_top_not_at_a_stray_point_above():
+    """Held from above, p1 moves to the rod's top over the queried point; one stray point
+    1 cm above the top (a floating Gaussian) does not decide it, unless top_percentile is
+    100 (the highest point)."""
+    from stages.geometry.local_frame import FrameFitParams
+
+    rng = np.random.default_rng(3)
+    radius = 0.014
+    rod = synthetic.cylinder_surface(rng, [0.0, 0.0, radius], [1.0, 0.0, 0.0], radius, 0.15)
+    p1 = rod[np.argmin(np.abs(rod[:, 0]) + np.abs(rod[:, 2] - radius))]   # on its side
+    stray = np.array([[0.003, 0.002, 2 * radius + 0.010]])
+    points = np.vstack([rod, stray])
+    fitted = local_frame("hold", "rod", points, points, p1)
+    assert fitted.z_rule == "gravity"
+    assert abs(fitted.p1[2] - 2 * radius) < 0.002               # the top, not the stray
+    highest = local_frame("hold", "rod", points, points, p1,
+                          params=FrameFitParams(top_percentile=100.0))
+    assert np.allclose(highest.p1, stray[0])
+
+
 def test_hold_handle_z_radial_on_top_and_on_the_side():
     tool = synthetic.hammer()
     rot = _frame("hold", "handle", tool)
