@@ -30,3 +30,23 @@ def test_eval_parts_refuses_set_with_a_usage_error():
     res = CliRunner().invoke(main, ["eval", "parts", "--set", "query.threshold=0.5"])
     assert res.exit_code == 2
     assert "--set does not apply" in res.output
+
+
+def _git(repo, *args):
+    import subprocess
+    subprocess.run(["git", "-C", str(repo), *args], check=True, capture_output=True)
+
+
+def test_source_revision_names_the_commit_and_marks_uncommitted_changes(tmp_path, monkeypatch):
+    monkeypatch.setenv("GIT_CEILING_DIRECTORIES", str(tmp_path.parent))  # no enclosing repo
+    assert evaluation.source_revision(tmp_path) == ""        # not a git checkout
+    _git(tmp_path, "init", "-q")
+    (tmp_path / "a.txt").write_text("1\n")
+    _git(tmp_path, "add", "a.txt")
+    _git(tmp_path, "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "one")
+    clean = evaluation.source_revision(tmp_path)
+    assert len(clean) == 7 and all(c in "0123456789abcdef" for c in clean)
+    (tmp_path / "b.txt").write_text("untracked files do not count\n")
+    assert evaluation.source_revision(tmp_path) == clean
+    (tmp_path / "a.txt").write_text("2\n")
+    assert evaluation.source_revision(tmp_path) == clean + " + uncommitted changes"
