@@ -30,7 +30,7 @@ bench: setup
 	$(PY) -m bench.run_all
 
 eval: setup
-	$(BLADA) eval all
+	$(BLADA) eval all --workers 2
 
 report: setup
 	$(BLADA) report --scene $(scene)

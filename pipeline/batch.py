@@ -69,12 +69,14 @@ def _node(task) -> str:
 
 def run_batch(registry: Registry, rows: list[Row], store: Store, *, configs: Path | None = None,
               scheduler: str | None = None, workers: int | None = None,
-              progress: bool = True) -> list[dict]:
+              progress: bool = True, targets: list[str] | None = None) -> list[dict]:
+    """Run every row (up to ``targets`` and what they need; None: the whole graph) as one
+    deduplicated graph; returns one summary dict per row."""
     plans: list[Plan | Exception] = []
     for row in rows:
         try:
             plans.append(resolve(registry, load_config(row.scene, row.overrides, row.instruction,
-                                                       root=configs)))
+                                                       root=configs), targets))
         except BladaError as exc:
             plans.append(exc)
     graph: dict = {}

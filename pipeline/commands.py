@@ -62,14 +62,16 @@ def register(main: click.Group) -> None:
     @click.option("--scenes", default=None, help="Comma-separated scenes (default: all).")
     @click.option("--quick", is_flag=True, help="Reduced benchmark (CI).")
     @click.option("--out", "out_path", default=None, help="Markdown file (default docs/RESULTS.md).")
+    @click.option("--workers", type=click.IntRange(min=1), default=None,
+                  help="Train the fields first on a local dask cluster of N workers.")
     @store_option
     @guarded
-    def eval_all(scenes, quick, out_path, store_path):
+    def eval_all(scenes, quick, out_path, workers, store_path):
         """Every metric on the benchmark scenes; writes docs/RESULTS.md and prints its path."""
         from pipeline.evaluation import evaluate_all
 
         path = evaluate_all(store_path, scenes.split(",") if scenes else None, quick,
-                            Path(out_path) if out_path else None)
+                            Path(out_path) if out_path else None, workers)
         click.echo(str(path))
 
     @main.command()

@@ -27,3 +27,21 @@ def test_batch_continues_past_a_bad_row(toy, tmp_path):
     assert len(list((artifacts / "scaled").iterdir())) == 1
     assert len(list((artifacts / "total").iterdir())) == 2
     assert (tmp_path / "out" / "summary.csv").read_text().count("\n") == 4
+
+
+def test_batch_targets_stop_each_row_at_the_named_stage(toy):
+    # what `blada eval all --workers N` does first: every row's fields only, shared tasks once
+    code = ("import json; from pipeline.batch import Row, run_batch; "
+            "from pipeline.store import Store, default_root; from toypkg.graph import REGISTRY; "
+            "rows = [Row('toy', None, ('scaled.factor=3.0',)), Row('toy', None, ())]; "
+            "out = run_batch(REGISTRY, rows, Store(default_root()), progress=False, "
+            "targets=['scaled']); print(json.dumps([r['computed'] for r in out]))")
+    proc = subprocess.run([sys.executable, "-c", code], env=toy.env, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    computed = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert computed == [["scaled", "source"], ["scaled", "source"]]
+    artifacts = toy.store / "artifacts"
+    assert len(list((artifacts / "source").iterdir())) == 1     # one shared task
+    assert len(list((artifacts / "scaled").iterdir())) == 2
+    assert not (artifacts / "total").exists() and not (artifacts / "side").exists()

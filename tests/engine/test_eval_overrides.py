@@ -50,3 +50,16 @@ def test_source_revision_names_the_commit_and_marks_uncommitted_changes(tmp_path
     assert evaluation.source_revision(tmp_path) == clean
     (tmp_path / "a.txt").write_text("2\n")
     assert evaluation.source_revision(tmp_path) == clean + " + uncommitted changes"
+
+
+def test_prefetch_trains_each_scenes_fields_for_every_variant_up_to_splat(monkeypatch):
+    import pipeline.batch as batch
+    seen = {}
+    monkeypatch.setattr(batch, "run_batch", lambda registry, rows, store, **kw:
+                        seen.update(rows=rows, **kw) or [])
+    evaluation.prefetch_fields(None, ["drill", "valve"], False, 2)
+    assert seen["workers"] == 2 and seen["targets"] == ["splat"]
+    variants = {tuple(v) for v in evaluation._evaluation().lsr_variants().values()}
+    assert [(r.scene, r.overrides) for r in seen["rows"]] == [
+        (scene, extra) for scene in ("drill", "valve") for extra in sorted(variants)]
+    assert any("masks.features=baseline" in r.overrides for r in seen["rows"])
