@@ -162,6 +162,7 @@ def eval_fsr(store: Store, scenes, quick: bool, trials: int | None = None,
             result = ev.fsr_of_grasp(tr.records["capture"], tr.records["klp"]["tool"],
                                      tr.records["grasp"], trials)
             row.update(fsr=result["fsr"], hold_rate=result.get("hold_rate"), trials=trials,
+                       hold_tilt_deg=result.get("hold_tilt_deg_median"),
                        single_run_success=tr.records["sim"].get("success"),
                        grasp_key=tr.stages["grasp"]["key"][:12])
             if tr.records["capture"].get("synthetic", True):    # annotations: an upper bound
@@ -374,10 +375,13 @@ def evaluate_all(store_path=None, scenes=None, quick=False, out: Path | None = N
                     f"`blada eval fsr{flag}` ({fsr['trials']} randomised trials per task: object "
                     "pose jitter, friction 0.5-1.0). Upper bound: the same trials with the grasp "
                     "built from the ground-truth keypoint and local frame of the part in the "
-                    "same scene and the same sextuple (`stages.hand.fsr_cases.ideal_keypoint`)."
+                    "same scene and the same sextuple (`stages.hand.fsr_cases.ideal_keypoint`). "
+                    "Tilt: how far the object's initially vertical direction leans while held, "
+                    "the median over the held trials (reported, not judged)."
                     "\n\n" + ev.markdown_table(fsr["rows"], [
                         ("scene", "scene"), ("tool", "tool"), ("kappa", "kappa"),
                         ("fsr", "FSR"), ("hold_rate", "hold rate"),
+                        ("hold_tilt_deg", "tilt while held (deg, median)"),
                         ("fsr_gt_keypoints", "FSR, ground-truth keypoints"),
                         ("hold_rate_gt_keypoints", "hold rate, ground-truth keypoints"),
                         ("single_run_success", "sim stage verdict"), ("grasp_key", "grasp key"),

@@ -293,7 +293,8 @@ def evaluate_fsr(scene_objects: list[dict], target: str, grasp: dict, *, trials:
     Each trial jitters the target object's pose (x, y by U(+-xy_jitter_m), yaw by
     U(+-yaw_jitter_deg) about its own origin) while the grasp stays fixed, and draws the
     friction from U(friction_range). Returns {"fsr", "hold_rate", "trials", "successes",
-    "per_trial": [verdict...]}.
+    "hold_tilt_deg_median" (over the held trials; None when none held), "per_trial":
+    [verdict...]}.
     """
     rng = np.random.default_rng(seed)
     verdicts = []
@@ -309,5 +310,8 @@ def evaluate_fsr(scene_objects: list[dict], target: str, grasp: dict, *, trials:
                                       add_object=add_object).verdict)
     successes = sum(v["success"] for v in verdicts)
     held = sum(v["checks"]["held_2s"] for v in verdicts)
+    tilts = [v["hold_tilt_deg"] for v in verdicts if v["checks"]["held_2s"]]
     return {"fsr": successes / trials, "hold_rate": held / trials, "trials": trials,
-            "successes": successes, "per_trial": verdicts}
+            "successes": successes,
+            "hold_tilt_deg_median": float(np.median(tilts)) if tilts else None,
+            "per_trial": verdicts}

@@ -211,6 +211,7 @@ def summarise(res: dict, grasp: dict) -> dict:
                                                    or v["checks"].get("opened")) for v in per])),
             "penetration_m_median": float(np.median([v["penetration_m"] for v in per])),
             "slip_m_median": float(np.median([v["slip_m"] for v in per])),
+            "hold_tilt_deg_median": res.get("hold_tilt_deg_median"),
             "sim_seconds_median": float(np.median([v["sim_seconds"] for v in per]))}
 
 

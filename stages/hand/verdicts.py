@@ -9,8 +9,9 @@ press/click: the functional joint travelled >= 50 % of its range beyond its rest
        the object stays on the table within 1 cm of where the coarse grasp left it instead.
 open:  the cap or valve joint turned >= 30 deg by the twist (from its start, in the twist's
        direction, and stayed turned); no lift needed.
-Also: penetration depth (deepest hand-object contact, m) and slip (object drift in the hand
-during the hold, m).
+Also: penetration depth (deepest hand-object contact, m), slip (object drift in the hand
+during the hold, m) and hold tilt (deg: how far the object's initially vertical direction
+leans while held; a bottle tipped into the palm passes the hold and shows here).
 """
 from __future__ import annotations
 
@@ -122,6 +123,12 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
     rel_grasp = _hand_from_object(rollout, grasp_end)
     slip = float(np.linalg.norm(_hand_from_object(rollout, len(phase) - 1)[:3, 3]
                                 - rel_grasp[:3, 3]))
+    # Tilt: how far the object's initially vertical direction leans while held (a bottle
+    # tipped into the palm is "held" too; reported, not judged)
+    up0 = arr["object_pose"][0, :3, :3].T @ np.array([0.0, 0.0, 1.0])
+    leaning = [float(arr["object_pose"][i, :3, :3] @ up0 @ np.array([0.0, 0.0, 1.0]))
+               for i in hold_idx]
+    tilt_deg = float(np.degrees(np.arccos(np.clip(min(leaning), -1.0, 1.0)))) if leaning else 0.0
     lifted = rise >= params.lift_min_m
     penetration_held = float(arr["penetration_m"][hold_idx].max())
     if in_place:
@@ -171,7 +178,7 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
         checks["gravity"] = gravity
     return {"success": bool(success), "kappa": kappa, "checks": checks,
             "rise_m": round(rise, 4), "hold_drift_m": round(drift, 4),
-            "slip_m": round(slip, 4),
+            "slip_m": round(slip, 4), "hold_tilt_deg": round(tilt_deg, 1),
             # Deepest hand-object contact while statically held (BODex-style) and overall.
             "penetration_m": round(penetration_held, 4),
             "penetration_peak_m": round(float(arr["penetration_m"].max()), 4),

@@ -86,3 +86,22 @@ def test_an_in_place_click_needs_the_button_down_and_the_tool_left_where_it_lay(
     # a lifting click (not in place) of the same rollout fails: the tool never rose
     lifted = judge(_rollout({"functional": 0.003}), "click", BUTTON_RANGE, None)
     assert not lifted["success"]
+
+
+def _turned_in_hold(rotation: np.ndarray) -> Rollout:
+    """A held rollout whose object turns by ``rotation`` [3, 3] from the lift on."""
+    r = _rollout({}, rise_m=0.12)
+    for i, phase in enumerate(r.phase):
+        if phase >= PHASES.index("lift"):
+            r.object_pose[i][:3, :3] = rotation
+    return r
+
+
+def test_hold_tilt_reports_how_far_the_object_leans_not_its_spin():
+    a = np.radians(50)
+    tip = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    spin = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
+    tipped = judge(_turned_in_hold(tip), "hold", None, {"identity": True})
+    assert abs(tipped["hold_tilt_deg"] - 50.0) < 0.1
+    assert tipped["success"]          # reported, not judged: the hold rules are the issue's
+    assert judge(_turned_in_hold(spin), "hold", None, {"identity": True})["hold_tilt_deg"] == 0.0
