@@ -478,7 +478,8 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
         else:
             z = -up
             # a hand coming from above grasps the top of the rod: p1 (a centroid snapped to
-            # any visible side) moves to the part's highest point within one radius of it
+            # any visible side) moves to the part's top (a high percentile, not the highest
+            # point: one stray Gaussian) within one radius of it
             p1 = _top_above(part_points, p1, up, params.neighbourhood_m / 2,
                             params.top_percentile)
     elif z_rule in ("radial", "radial_tool"):
