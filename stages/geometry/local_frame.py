@@ -297,11 +297,22 @@ def _slice_axis(points: np.ndarray, axis: np.ndarray, up: np.ndarray, min_points
 
 
 def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, radius_m: float,
-               percentile: float = 100.0) -> np.ndarray:
+               percentile: float = 100.0, axis: np.ndarray | None = None) -> np.ndarray:
     """The point at ``percentile`` of height (100: the highest) among the points within
-    radius_m of the vertical line through p1 (else p1)."""
+    radius_m of the vertical line through p1 (else p1). With a lying rod's ``axis``: among
+    those within radius_m of p1 along the axis that lie on the rod's ridge (within a quarter
+    of radius_m across it of the median crossing), so that a lower percentile stays on top
+    of the rod instead of sliding down its flank."""
     d = points - p1
-    near = np.linalg.norm(d - np.outer(d @ up, up), axis=1) <= radius_m
+    if axis is None:
+        near = np.linalg.norm(d - np.outer(d @ up, up), axis=1) <= radius_m
+    else:
+        across = np.cross(up, axis)
+        across /= max(np.linalg.norm(across), 1e-12)
+        near = np.abs(d @ axis) <= radius_m
+        if near.any():
+            offset = d @ across
+            near &= np.abs(offset - np.median(offset[near])) <= radius_m / 4
     if not near.any():
         return p1
     candidates = points[near]
@@ -481,7 +492,7 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
             # any visible side) moves to the part's top (a high percentile, not the highest
             # point: one stray Gaussian) within one radius of it
             p1 = _top_above(part_points, p1, up, params.neighbourhood_m / 2,
-                            params.top_percentile)
+                            params.top_percentile, axis=rod)
     elif z_rule in ("radial", "radial_tool"):
         source = part_points if z_rule == "radial" else local
         axis, centre, radius = _handle_fit(source, p, notes, up)

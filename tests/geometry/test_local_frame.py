@@ -51,6 +51,12 @@ def test_hold_lying_rod_takes_p1_at_its_top_not_at_a_stray_point_above():
     fitted = local_frame("hold", "rod", points, points, p1)
     assert fitted.z_rule == "gravity"
     assert abs(fitted.p1[2] - 2 * radius) < 0.002               # the top, not the stray
+    # a lower percentile stays on the rod's ridge (within a quarter neighbourhood across it)
+    # instead of sliding down the flank the query came from (was: 12 mm down it at 60)
+    wide = synthetic.cylinder_surface(rng, [0.0, 0.0, 0.02], [1.0, 0.0, 0.0], 0.02, 0.15)
+    side = wide[np.argmin(np.abs(wide[:, 0]) + np.abs(wide[:, 1] + 0.02))]
+    low = local_frame("hold", "rod", wide, wide, side, params=FrameFitParams(top_percentile=60.0))
+    assert abs(low.p1[1]) <= 0.0055 and low.p1[2] > 0.039
     highest = local_frame("hold", "rod", points, points, p1,
                           params=FrameFitParams(top_percentile=100.0))
     assert np.allclose(highest.p1, stray[0])
