@@ -112,11 +112,18 @@ def grasp_p1(grasp: dict) -> np.ndarray:
     return np.asarray(grasp["T"], float) + np.asarray(grasp["R"], float)[:, 2] * l13
 
 
-def hand_base_pose(grasp: dict) -> np.ndarray:
+_FROM_GRASP = object()
+"""hand_base_pose's default posture: the grasp's own lying_scoop."""
+
+
+def hand_base_pose(grasp: dict, posture: ScoopPosture | None | object = _FROM_GRASP
+                   ) -> np.ndarray:
     """world_from_hand_base [4, 4] of a grasp dict (R, T, grasp_type or g_t, functional_finger
-    or g_r, part or g_a; kappa and tau decide a lying part's scoop)."""
+    or g_r, part or g_a; kappa and tau decide a lying part's scoop). posture: the grasp's
+    lying_scoop when the caller has it already (None: no scoop)."""
     grasp = normalise_grasp(grasp)
-    posture = lying_scoop(grasp)
+    if posture is _FROM_GRASP:
+        posture = lying_scoop(grasp)
     if posture is not None:  # the part's axis is the wrist x (the local frame's y)
         return scoop_hand_pose(grasp_p1(grasp), np.asarray(grasp["R"], float)[:, 0], posture)
     world_from_wrist = np.eye(4)
@@ -184,7 +191,7 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     functional_part = part if part in obj["joints"] else None
     if functional_part is None and kappa in ("press", "click", "open") and len(obj["joints"]) == 1:
         functional_part = next(iter(obj["joints"]))  # the tool's only moving part
-    hand_pose = hand_base_pose(grasp)
+    hand_pose = hand_base_pose(grasp, posture)
     approach = np.asarray(grasp["R"], float)[:, 2]
     press = plan["press_targets"] if kappa in ("press", "click") else np.full(6, np.nan)
     twist = plan["twist_rad"] if kappa == "open" else 0.0
