@@ -101,10 +101,11 @@ class FrameFitParams:
         degrees of the table normal) takes the table normal as its axis: a body standing on its
         base stands along the normal, and the line fit of its Gaussians is noisier than that
         (the bottle's and the sprayer's: 8-13 deg off); 0: the fitted axis.
-    top_percentile: a rod held from above (hold x lying rod): p1 moves to the part point
-        within half the neighbourhood of the vertical line through p1 at this percentile of
-        height; 100: the highest point, which one stray Gaussian above the part decides (the
-        umbrella scene's hammer: 1 cm above its handle's top).
+    top_percentile: a rod held from above (hold x lying rod): p1 moves along the rod to the
+        middle of the part's extent and onto its ridge, to the height at this percentile of
+        the ridge points within half the neighbourhood of it along the rod (_top_above);
+        100: the highest point, which one stray Gaussian above the part decides (the umbrella
+        scene's hammer: 1 cm above its handle's top).
     """
 
     neighbourhood_m: float = 0.04
@@ -165,9 +166,9 @@ class LocalFrame:
     world_from_local: [3, 3] rotation, columns x, y, z (world = table frame).
     z_rule, y_rule: the rule names of FRAME_RULES that produced it.
     p1: [3] metres, the keypoint the frame is anchored at: the given p1, except for a
-        top-down (gravity) approach, where it is the part's highest point above it, a hold
-        from behind (the part's back) and a press (the part's front face, on the tool's
-        mid-plane).
+        top-down (gravity) approach, where it is the rod's top at the middle of the part,
+        a hold from behind (the part's back) and a press (the part's front face, on the
+        tool's mid-plane).
     notes: what each fit found (axis vectors, radii, inlier counts), for logs and pictures.
     """
 
@@ -298,12 +299,15 @@ def _slice_axis(points: np.ndarray, axis: np.ndarray, up: np.ndarray, min_points
 
 def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, radius_m: float,
                percentile: float = 100.0, axis: np.ndarray | None = None) -> np.ndarray:
-    """The point at ``percentile`` of height (100: the highest) among the points within
-    radius_m of the vertical line through p1 (else p1). With a lying rod's ``axis``: among
-    those within radius_m of p1 along the axis that lie on the rod's ridge (within a quarter
-    of radius_m across it of the median crossing), so that a lower percentile stays on top
-    of the rod instead of sliding down its flank."""
+    """The point nearest p1 raised to the height at ``percentile`` (100: the highest) of the
+    points within radius_m of the vertical line through p1 (else p1). With a lying rod's
+    ``axis``: of those within radius_m of p1 along the axis that lie on the rod's ridge
+    (within a quarter of radius_m across it of the median crossing), the one nearest p1 moved
+    onto the ridge at that height, so that a lower percentile stays on top of the rod instead
+    of sliding down its flank, and p1 keeps its place along the rod (the point at the
+    percentile itself lies anywhere within radius_m along it: the flashlight's 1.9 cm off)."""
     d = points - p1
+    target = p1.copy()
     if axis is None:
         near = np.linalg.norm(d - np.outer(d @ up, up), axis=1) <= radius_m
     else:
@@ -312,14 +316,17 @@ def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, radius_m: flo
         near = np.abs(d @ axis) <= radius_m
         if near.any():
             offset = d @ across
-            near &= np.abs(offset - np.median(offset[near])) <= radius_m / 4
+            ridge = float(np.median(offset[near]))
+            near &= np.abs(offset - ridge) <= radius_m / 4
+            target = p1 + ridge * across
     if not near.any():
         return p1
     candidates = points[near]
     heights = candidates @ up
     order = np.argsort(heights, kind="stable")
     rank = int(round(float(np.clip(percentile, 0.0, 100.0)) / 100.0 * (len(order) - 1)))
-    return candidates[order[rank]].copy()
+    target = target + (heights[order[rank]] - target @ up) * up
+    return candidates[int(np.argmin(np.linalg.norm(candidates - target, axis=1)))].copy()
 
 
 def _section_widths(points: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, float]:
@@ -488,9 +495,13 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
             z = -unit(radial) if np.linalg.norm(radial) > 1e-4 else unit(_project_out(-up, rod))
         else:
             z = -up
-            # a hand coming from above grasps the top of the rod: p1 (a centroid snapped to
-            # any visible side) moves to the part's top (a high percentile, not the highest
-            # point: one stray Gaussian) within one radius of it
+            # a hand coming from above grasps the top of the rod at the middle of the part's
+            # extent along it (5th-95th percentile; the queried p1, a centroid snapped to any
+            # visible side, and the centroid itself lie up to 1.3 cm and 1 cm along the rod
+            # from the mesh part's middle on the benchmark fields, the extent's middle within
+            # 5 mm), at a high percentile of height, not the highest point (a stray Gaussian)
+            low, high = np.percentile(part_points @ rod, [5, 95])
+            p1 = p1 + (0.5 * (low + high) - p1 @ rod) * rod
             p1 = _top_above(part_points, p1, up, params.neighbourhood_m / 2,
                             params.top_percentile, axis=rod)
     elif z_rule in ("radial", "radial_tool"):

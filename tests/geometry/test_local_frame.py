@@ -60,6 +60,14 @@ def test_hold_lying_rod_takes_p1_at_its_top_not_at_a_stray_point_above():
     highest = local_frame("hold", "rod", points, points, p1,
                           params=FrameFitParams(top_percentile=100.0))
     assert np.allclose(highest.p1, stray[0])
+    # p1 goes to the middle of the part's extent along the rod (the queried point, a
+    # centroid snapped to any surface Gaussian, lies 2.8 cm along it here), and stays there:
+    # the ridge point at the percentile may lie anywhere within 2 cm along the rod
+    part = wide[(wide[:, 0] >= -0.02) & (wide[:, 0] <= 0.04)]
+    queried = part[np.argmin(np.abs(part[:, 0] + 0.018) + np.abs(part[:, 1] + 0.02))]
+    middle = 0.5 * sum(np.percentile(part[:, 0], [5, 95]))
+    kept = local_frame("hold", "rod", wide, part, queried)
+    assert abs(kept.p1[0] - middle) < 0.004 and kept.p1[2] > 0.039
 
 
 def test_hold_handle_z_radial_on_top_and_on_the_side():
@@ -231,7 +239,9 @@ def test_top_down_rows_move_p1_to_the_top_of_the_rod():
     fitted = local_frame("hold", "rod", tool["points"], tool["points"][tool["part"]], p1_side)
     top = tool["handle_centre"][2] + tool["radius_m"]
     assert fitted.p1[2] == pytest.approx(top, abs=0.003)
-    assert np.linalg.norm((fitted.p1 - p1_side)[:2]) < 0.02
+    along = tool["points"][tool["part"]] @ tool["handle_axis"]   # the handle's middle,
+    middle = 0.5 * sum(np.percentile(along, [5, 95]))            # not 3 cm along at p1_side
+    assert abs(fitted.p1 @ tool["handle_axis"] - middle) < 0.005
     other = local_frame("hold", "handle", tool["points"], tool["points"][tool["part"]], p1_side)
     np.testing.assert_array_equal(other.p1, p1_side)
 
