@@ -85,6 +85,12 @@ def run_batch(registry: Registry, rows: list[Row], store: Store, *, configs: Pat
             for task in plan.tasks.values():
                 graph[_node(task)] = (safe_task, str(store.root), task,
                                       *[_node(plan.tasks[d]) for d in task.spec.inputs])
+    if workers and not scheduler and all(
+            store.exists(t.stage, t.key) for plan in plans if isinstance(plan, Plan)
+            for t in plan.tasks.values()):
+        # every artifact is stored: nothing to spread over workers, and a cluster started
+        # only to look them up shut down into a worker-heartbeat traceback
+        workers = None
     started = time.perf_counter()
     results = _compute(graph, scheduler=scheduler, workers=workers, progress=progress)
     summary = []

@@ -45,3 +45,21 @@ def test_batch_targets_stop_each_row_at_the_named_stage(toy):
     assert len(list((artifacts / "source").iterdir())) == 1     # one shared task
     assert len(list((artifacts / "scaled").iterdir())) == 2
     assert not (artifacts / "total").exists() and not (artifacts / "side").exists()
+
+
+def test_batch_with_every_artifact_stored_starts_no_cluster(toy):
+    # a re-run of `blada eval all --workers N` finds every field: it looks them up in
+    # process (a LocalCluster here would raise)
+    code = ("import json, distributed; from pipeline.batch import Row, run_batch; "
+            "from pipeline.store import Store, default_root; from toypkg.graph import REGISTRY; "
+            "rows = [Row('toy', None, ())]; store = Store(default_root()); "
+            "first = run_batch(REGISTRY, rows, store, progress=False, targets=['scaled']); "
+            "distributed.LocalCluster = None; "
+            "again = run_batch(REGISTRY, rows, store, progress=False, targets=['scaled'], "
+            "workers=2); print(json.dumps([first[0]['computed'], again[0]['computed'], "
+            "again[0]['status']]))")
+    proc = subprocess.run([sys.executable, "-c", code], env=toy.env, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    first, again, status = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert first == ["scaled", "source"] and again == [] and status == "ok"
