@@ -305,7 +305,7 @@ def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, radius_m: flo
     (within a quarter of radius_m across it of the median crossing), the one nearest p1 moved
     onto the ridge at that height, so that a lower percentile stays on top of the rod instead
     of sliding down its flank, and p1 keeps its place along the rod (the point at the
-    percentile itself lies anywhere within radius_m along it: the flashlight's 1.9 cm off)."""
+    percentile itself lies anywhere within radius_m along it: 1.5 cm on the flashlight)."""
     d = points - p1
     target = p1.copy()
     if axis is None:
