@@ -297,34 +297,30 @@ def _slice_axis(points: np.ndarray, axis: np.ndarray, up: np.ndarray, min_points
     return (line if line @ axis >= 0 else -line), centres.mean(axis=0)
 
 
-def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, radius_m: float,
-               percentile: float = 100.0, axis: np.ndarray | None = None) -> np.ndarray:
-    """The point nearest p1 raised to the height at ``percentile`` (100: the highest) of the
-    points within radius_m of the vertical line through p1 (else p1). With a lying rod's
-    ``axis``: of those within radius_m of p1 along the axis that lie on the rod's ridge
-    (within a quarter of radius_m across it of the median crossing), the one nearest p1 moved
-    onto the ridge at that height, so that a lower percentile stays on top of the rod instead
-    of sliding down its flank, and p1 keeps its place along the rod (the point at the
-    percentile itself lies anywhere within radius_m along it: 1.5 cm on the flashlight)."""
+def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, axis: np.ndarray,
+               radius_m: float, percentile: float = 100.0) -> np.ndarray:
+    """The top of a lying rod (``axis``) at p1's place along it (else p1): of the points
+    within radius_m of p1 along the axis that lie on the rod's ridge (within a quarter of
+    radius_m across it of their median crossing), the one nearest p1 moved onto the ridge at
+    the height of their ``percentile`` (100: the highest). A lower percentile so stays on top
+    of the rod instead of sliding down its flank, and p1 keeps its place along the rod (the
+    point at the percentile itself lies anywhere within radius_m along it: 1.5 cm on the
+    flashlight)."""
     d = points - p1
-    target = p1.copy()
-    if axis is None:
-        near = np.linalg.norm(d - np.outer(d @ up, up), axis=1) <= radius_m
-    else:
-        across = np.cross(up, axis)
-        across /= max(np.linalg.norm(across), 1e-12)
-        near = np.abs(d @ axis) <= radius_m
-        if near.any():
-            offset = d @ across
-            ridge = float(np.median(offset[near]))
-            near &= np.abs(offset - ridge) <= radius_m / 4
-            target = p1 + ridge * across
+    across = np.cross(up, axis)
+    across /= max(np.linalg.norm(across), 1e-12)
+    near = np.abs(d @ axis) <= radius_m
     if not near.any():
         return p1
-    candidates = points[near]
+    offset = d @ across
+    ridge = float(np.median(offset[near]))
+    candidates = points[near & (np.abs(offset - ridge) <= radius_m / 4)]
+    if not len(candidates):
+        return p1
     heights = candidates @ up
     order = np.argsort(heights, kind="stable")
     rank = int(round(float(np.clip(percentile, 0.0, 100.0)) / 100.0 * (len(order) - 1)))
+    target = p1 + ridge * across
     target = target + (heights[order[rank]] - target @ up) * up
     return candidates[int(np.argmin(np.linalg.norm(candidates - target, axis=1)))].copy()
 
@@ -502,8 +498,8 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
             # 5 mm), at a high percentile of height, not the highest point (a stray Gaussian)
             low, high = np.percentile(part_points @ rod, [5, 95])
             p1 = p1 + (0.5 * (low + high) - p1 @ rod) * rod
-            p1 = _top_above(part_points, p1, up, params.neighbourhood_m / 2,
-                            params.top_percentile, axis=rod)
+            p1 = _top_above(part_points, p1, up, rod, params.neighbourhood_m / 2,
+                            params.top_percentile)
     elif z_rule in ("radial", "radial_tool"):
         source = part_points if z_rule == "radial" else local
         axis, centre, radius = _handle_fit(source, p, notes, up)

@@ -29,6 +29,14 @@ def test_batch_continues_past_a_bad_row(toy, tmp_path):
     assert (tmp_path / "out" / "summary.csv").read_text().count("\n") == 4
 
 
+def _last_json_line(toy, code: str):
+    """Run python code in the toy project's environment; the JSON of its last stdout line."""
+    proc = subprocess.run([sys.executable, "-c", code], env=toy.env, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
 def test_batch_targets_stop_each_row_at_the_named_stage(toy):
     # what `blada eval all --workers N` does first: every row's fields only, shared tasks once
     code = ("import json; from pipeline.batch import Row, run_batch; "
@@ -36,10 +44,7 @@ def test_batch_targets_stop_each_row_at_the_named_stage(toy):
             "rows = [Row('toy', None, ('scaled.factor=3.0',)), Row('toy', None, ())]; "
             "out = run_batch(REGISTRY, rows, Store(default_root()), progress=False, "
             "targets=['scaled']); print(json.dumps([r['computed'] for r in out]))")
-    proc = subprocess.run([sys.executable, "-c", code], env=toy.env, capture_output=True,
-                          text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    computed = json.loads(proc.stdout.strip().splitlines()[-1])
+    computed = _last_json_line(toy, code)
     assert computed == [["scaled", "source"], ["scaled", "source"]]
     artifacts = toy.store / "artifacts"
     assert len(list((artifacts / "source").iterdir())) == 1     # one shared task
@@ -58,8 +63,5 @@ def test_batch_with_every_artifact_stored_starts_no_cluster(toy):
             "again = run_batch(REGISTRY, rows, store, progress=False, targets=['scaled'], "
             "workers=2); print(json.dumps([first[0]['computed'], again[0]['computed'], "
             "again[0]['status']]))")
-    proc = subprocess.run([sys.executable, "-c", code], env=toy.env, capture_output=True,
-                          text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    first, again, status = json.loads(proc.stdout.strip().splitlines()[-1])
+    first, again, status = _last_json_line(toy, code)
     assert first == ["scaled", "source"] and again == [] and status == "ok"
