@@ -12,6 +12,7 @@ BENCHES = [
     ["bench/bench_engine.py", "--write", "docs/benchmarks/engine.md"],
     ["bench/bench_capture.py", "--out", "docs/results/capture.md"],
     ["bench/bench_sfm.py", "--out", "docs/benchmarks/sfm.md"],
+    ["bench/bench_sfm_repeat.py", "--out", "docs/benchmarks/sfm_repeat.md"],
     ["bench/bench_masks.py"],
     ["bench/bench_splat.py", "--threads", "2", "--write", "docs/benchmarks/splat.md"],
     ["bench/bench_query.py"],

@@ -41,6 +41,7 @@ sfm:  # read by stage `sfm` (stages.sfm)
   align_to_poses: true  # With capture poses (record has_poses): fit the table frame's yaw and in-plane origin to them, so that the table frame is the robot world. Without: a fixed convention (stages/reconstruction/table.py).
   plane_threshold_m: 0.004  # RANSAC inlier distance of the table plane, metres.
   n_threads: 2  # CPU threads for feature extraction and matching (mapping is single-threaded, for reproducible output).
+  exact_matching: true  # Exact nearest-neighbour SIFT matching: the same matches on every run. False: COLMAP's approximate index, faster on large captures, whose matches vary slightly from run to run on more than one thread (docs/benchmarks/sfm.md).
   seed: 0  # Seed of COLMAP's and open3d's random generators.
 
 masks:  # read by stage `masks` (stages.masks)

@@ -61,6 +61,10 @@ class SfmParams:
     n_threads: int = 2
     """CPU threads for feature extraction and matching (mapping is single-threaded, for
     reproducible output)."""
+    exact_matching: bool = True
+    """Exact nearest-neighbour SIFT matching: the same matches on every run. False: COLMAP's
+    approximate index, faster on large captures, whose matches vary slightly from run to run
+    on more than one thread (docs/benchmarks/sfm.md)."""
     seed: int = 0
     """Seed of COLMAP's and open3d's random generators."""
 
@@ -70,7 +74,8 @@ def _colmap_options(params: SfmParams) -> colmap.ColmapOptions:
         matcher=params.matcher, exhaustive_max_views=params.exhaustive_max_views,
         sequential_overlap=params.sequential_overlap, mapper=params.mapper,
         sift_peak_threshold=params.sift_peak_threshold, max_features=params.max_features,
-        n_threads=params.n_threads, seed=params.seed)
+        n_threads=params.n_threads, exact_matching=params.exact_matching,
+        seed=params.seed)
 
 
 def _metric_scale(model: colmap.SfmModel, depth: np.ndarray | None,

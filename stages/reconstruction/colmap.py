@@ -41,6 +41,10 @@ class ColmapOptions:
     n_threads: int = 2
     """CPU threads for extraction and matching. Mapping runs single-threaded, so that the
     model is the same from run to run."""
+    exact_matching: bool = True
+    """Exact (brute-force) nearest descriptors in matching. COLMAP's default approximate
+    index search returns slightly different matches from run to run when matching runs on
+    more than one thread; exact search gives the same matches every time."""
     seed: int = 0
     """Seed of COLMAP's random number generators (RANSAC, mapping)."""
 
@@ -137,6 +141,7 @@ def _match(db: Path, views: int, opts: ColmapOptions) -> None:
 
     matching = pycolmap.FeatureMatchingOptions()
     matching.num_threads = opts.n_threads
+    matching.sift.cpu_brute_force_matcher = opts.exact_matching
     verification = pycolmap.TwoViewGeometryOptions()
     verification.ransac.random_seed = opts.seed
     matcher = opts.matcher
