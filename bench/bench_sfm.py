@@ -184,8 +184,11 @@ def markdown(rows: list[dict], command: str) -> str:
   engineers' jobs; CPU time counts all threads of the process.
 - Outputs are byte-identical from run to run (tests/reconstruction/test_sfm_stage.py): images
   are imported into the COLMAP database in capture order before multi-threaded extraction,
-  mapping runs single-threaded with fixed seeds, and the open3d plane is refitted to a
-  stable inlier set.
+  descriptors are matched exactly (sfm.exact_matching), mapping runs single-threaded with
+  fixed seeds, and the open3d plane is refitted to a stable inlier set. COLMAP's default
+  approximate matcher returned different raw matches, and so a different model, in 3 of 300
+  identical runs on 8 threads; exact matching in none of 300 (bench/bench_sfm_repeat.py,
+  which `make bench` runs).
 """)
     return buf.getvalue()
 
