@@ -90,7 +90,7 @@ def measure(capture: dict, opts: colmap.ColmapOptions, runs: int) -> dict:
 
 def markdown(rows: list[dict], command: str) -> str:
     lines = ["# sfm repeatability", "", f"Command: `{command}` on 2 CPU cores.", "",
-             __doc__.split("\n\n", 2)[1].replace("\n", " ").strip(), "",
+             __doc__.split("\n\n")[2].replace("\n", " ").strip(), "",
              "| matching | threads | runs | features differ | raw matches differ | verified "
              "differ | model differs | s / run |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
