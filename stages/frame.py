@@ -79,9 +79,11 @@ class FrameParams:
     """Step of that turn's search, degrees: the smallest turn that clears is taken. At 5 deg
     a 2 mm overlap of the default drill's template turned the hand by 5 deg, and the
     calibrated press then failed in simulation (docs/results/lsr.md, session 19)."""
-    template_clearance_m: float = 0.002
+    template_clearance_m: float = 0.001
     """p2 or p3 deeper than this inside the tool (the local convex hull of its Gaussians
-    within 5 cm) counts as inside, metres."""
+    within 5 cm) counts as inside, metres. The Gaussians lie about 3 mm inside the surface
+    (docs/results/lsr.md, session 23), so 2 mm here let the clutter drill's press keep p2
+    5.7 mm inside the mesh (LSR allows 5); 1 mm turns that template 1 deg more (session 25)."""
     table_clearance_m: float = 0.02
     """p2 and p3 must lie this far above the table top (z = 0 of the table frame), else the
     template turns as for the tool (template_max_tilt_deg), metres: the palm heel and the
