@@ -425,12 +425,15 @@ def oracle_geometry_trial(task: str, frame_rule: str = "task_topology", yaw_rad:
 
     The tool rests in `pose` (default: "upright" where it has one, else its first), turned by
     yaw_rad;
-    g_a, tau, g_t, g_r come from the knowledge base entry; the template from stages.hand.
+    g_a, tau, g_t, g_r come from the knowledge base entry; the template from stages.hand,
+    turned clear of the tool's points as the frame stage turns it (FrameParams defaults).
     frame_rule: "task_topology" (ours) or "gaussian_normal" (without local frame: z from the
     surface normal at p1, y from the table x axis).
     geometry: if a dict is given, it receives the points, part mask, keypoints and frame.
     """
-    from stages.geometry.keypoints import HandTemplate, template_keypoints
+    from stages.frame import FrameParams
+    from stages.geometry.clearance import clear_template
+    from stages.geometry.keypoints import HandTemplate
     from stages.geometry.local_frame import local_frame
     from stages.hand import hand_template
     from stages.language.knowledge import load_kb
@@ -464,7 +467,13 @@ def oracle_geometry_trial(task: str, frame_rule: str = "task_topology", yaw_rad:
         y = _unit(_project_out(ref, z))
         frame = np.column_stack([np.cross(y, z), y, z])
     template = HandTemplate.from_mapping(hand_template(entry.g_t, entry.g_r))
-    p2, p3 = template_keypoints(p1, frame, template)
+    # the frame stage's clearance turn, so that the oracle checks the frames the stage builds
+    fp = FrameParams()
+    cleared = clear_template(p1, frame, template, points, fp.template_max_tilt_deg,
+                             step_deg=fp.template_tilt_step_deg,
+                             clearance_m=fp.template_clearance_m,
+                             table_clearance_m=fp.table_clearance_m)
+    frame, p2, p3 = cleared["rot"], cleared["p2"], cleared["p3"]
     if geometry is not None:
         geometry.update(points=points, part=part, p1=p1, p2=p2, p3=p3, frame=frame)
     return lsr_trial(entry.kappa, entry.tau, p1, p2, p3, frame, gt, params)
