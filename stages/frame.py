@@ -94,6 +94,15 @@ class FrameParams:
         return FrameFitParams(**{f.name: getattr(self, f.name)
                                  for f in dataclasses.fields(FrameFitParams)})
 
+    def clear(self, p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
+              tool_points: np.ndarray) -> dict:
+        """The template turned clear of the tool points [N, 3] m and the table by this
+        section's settings (stages.geometry.clearance.clear_template; same return dict)."""
+        return clear_template(p1, rot, template, tool_points, self.template_max_tilt_deg,
+                              step_deg=self.template_tilt_step_deg,
+                              clearance_m=self.template_clearance_m,
+                              table_clearance_m=self.table_clearance_m)
+
 
 def hand_template_for(g_t: str, g_r: str) -> tuple[HandTemplate, dict]:
     """The measured template of grasp type g_t with functional finger g_r, and its raw dict."""
@@ -136,10 +145,7 @@ def frame(query: Artifact, klp: Artifact, params: FrameParams) -> Output:
         z_rule, y_rule = "gaussian_normal", "table_x"
     template, raw = hand_template_for(klp.record["g_t"], klp.record["g_r"])
     # a fixed template can put the little finger or the palm heel inside a tapered part
-    cleared = clear_template(p1, rot, template, object_points, params.template_max_tilt_deg,
-                             step_deg=params.template_tilt_step_deg,
-                             clearance_m=params.template_clearance_m,
-                             table_clearance_m=params.table_clearance_m)
+    cleared = params.clear(p1, rot, template, object_points)
     rot, p2, p3 = cleared["rot"], cleared["p2"], cleared["p3"]
     record = {
         "kappa": kappa, "tau": tau, "rule": params.rule, "z_rule": z_rule, "y_rule": y_rule,

@@ -432,7 +432,6 @@ def oracle_geometry_trial(task: str, frame_rule: str = "task_topology", yaw_rad:
     geometry: if a dict is given, it receives the points, part mask, keypoints and frame.
     """
     from stages.frame import FrameParams
-    from stages.geometry.clearance import clear_template
     from stages.geometry.keypoints import HandTemplate
     from stages.geometry.local_frame import local_frame
     from stages.hand import hand_template
@@ -468,11 +467,7 @@ def oracle_geometry_trial(task: str, frame_rule: str = "task_topology", yaw_rad:
         frame = np.column_stack([np.cross(y, z), y, z])
     template = HandTemplate.from_mapping(hand_template(entry.g_t, entry.g_r))
     # the frame stage's clearance turn, so that the oracle checks the frames the stage builds
-    fp = FrameParams()
-    cleared = clear_template(p1, frame, template, points, fp.template_max_tilt_deg,
-                             step_deg=fp.template_tilt_step_deg,
-                             clearance_m=fp.template_clearance_m,
-                             table_clearance_m=fp.table_clearance_m)
+    cleared = FrameParams().clear(p1, frame, template, points)
     frame, p2, p3 = cleared["rot"], cleared["p2"], cleared["p3"]
     if geometry is not None:
         geometry.update(points=points, part=part, p1=p1, p2=p2, p3=p3, frame=frame)
