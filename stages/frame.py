@@ -84,6 +84,15 @@ class FrameParams:
     within 5 cm) counts as inside, metres. The Gaussians lie about 3 mm inside the surface
     (docs/results/lsr.md, session 23), so 2 mm here let the clutter drill's press keep p2
     5.7 mm inside the mesh (LSR allows 5); 1 mm turns that template 1 deg more (session 25)."""
+    template_enclosure_depth_m: float | None = 0.005
+    """p2 or p3 deeper than this in that local hull counts as inside only if every ray from it
+    meets the tool's Gaussians (within template_enclosure_tube_m) or the table; else it lies in
+    a concavity the hull fills (the crook between a spray bottle's trigger and its body, 1-2 cm
+    deep in the hull) and counts as outside, metres; None: the hull alone (before session 27:
+    the sprayer's press kept p2 1 cm inside its body, docs/results/lsr.md)."""
+    template_enclosure_tube_m: float = 0.006
+    """A ray meets the tool where it passes within this distance of a Gaussian centre, m
+    (about the spacing of a tool's Gaussians)."""
     table_clearance_m: float = 0.02
     """p2 and p3 must lie this far above the table top (z = 0 of the table frame), else the
     template turns as for the tool (template_max_tilt_deg), metres: the palm heel and the
@@ -101,7 +110,9 @@ class FrameParams:
         return clear_template(p1, rot, template, tool_points, self.template_max_tilt_deg,
                               step_deg=self.template_tilt_step_deg,
                               clearance_m=self.template_clearance_m,
-                              table_clearance_m=self.table_clearance_m)
+                              table_clearance_m=self.table_clearance_m,
+                              enclosure_depth_m=self.template_enclosure_depth_m,
+                              tube_m=self.template_enclosure_tube_m)
 
 
 def hand_template_for(g_t: str, g_r: str) -> tuple[HandTemplate, dict]:

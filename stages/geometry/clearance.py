@@ -6,6 +6,11 @@ finger point ~1 cm deep). ``clear_template`` turns the template about p1's local
 normal of the template's plane, so p1 stays and the triangle keeps its shape) by the smallest
 angle that brings both points out, and above the table: a hold from behind an upright drill's
 raked grip approaches from below and put the palm heel at the table top.
+
+The local convex hull fills concavities: the crook between a spray bottle's trigger and its
+body counts as solid to it, 1-2 cm deep, where the little finger belongs. So a point the hull
+puts deep inside counts only if it is also enclosed: every ray from it meets the tool (passes
+near one of its points) or the table.
 """
 from __future__ import annotations
 
@@ -28,6 +33,42 @@ def local_hull_depth(points: np.ndarray, query: np.ndarray, radius_m: float = 0.
     return 0.0 if depth is None else max(0.0, float(depth[0]))
 
 
+def sphere_directions(n: int) -> np.ndarray:
+    """n nearly uniform unit vectors [n, 3] (a Fibonacci lattice on the sphere)."""
+    i = np.arange(n) + 0.5
+    polar = np.arccos(1.0 - 2.0 * i / n)
+    azimuth = np.pi * (1.0 + 5.0 ** 0.5) * i
+    return np.column_stack([np.cos(azimuth) * np.sin(polar), np.sin(azimuth) * np.sin(polar),
+                            np.cos(polar)])
+
+
+def enclosed(points: np.ndarray, query: np.ndarray, tube_m: float = 0.006,
+             directions: int = 128) -> bool:
+    """Whether every ray from query [3] meets the tool, i.e. passes within tube_m of one of
+    its points [N, 3] (m), or runs down into the table (table frame: the tool stands on
+    z = 0, and no Gaussians lie under it)."""
+    rays = sphere_directions(directions)
+    offsets = np.asarray(points, dtype=np.float64) - np.asarray(query, dtype=np.float64)
+    along = offsets @ rays.T                                            # [N, D]
+    across_sq = (offsets ** 2).sum(axis=1)[:, None] - along ** 2
+    met = ((along > 0) & (across_sq < tube_m ** 2)).any(axis=0) | (rays[:, 2] < 0)
+    return bool(met.all())
+
+
+def tool_depth(points: np.ndarray, query: np.ndarray, radius_m: float = 0.05,
+               enclosure_depth_m: float | None = 0.005, tube_m: float = 0.006) -> float:
+    """Depth (m) of query [3] inside the tool points [N, 3]: local_hull_depth, except that a
+    point deeper than enclosure_depth_m in that hull which some ray leaves without meeting
+    the tool (`enclosed`) lies in a concavity the hull fills and counts as outside (0).
+    Shallower points keep the hull's depth: next to the surface, rays graze out between
+    sparse Gaussians. enclosure_depth_m None: the hull alone."""
+    depth = local_hull_depth(points, query, radius_m)
+    if enclosure_depth_m is not None and depth > enclosure_depth_m \
+            and not enclosed(points, query, tube_m):
+        return 0.0
+    return depth
+
+
 def _about_x(angle_rad: float) -> np.ndarray:
     c, s = np.cos(angle_rad), np.sin(angle_rad)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
@@ -36,9 +77,11 @@ def _about_x(angle_rad: float) -> np.ndarray:
 def clear_template(p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
                    tool_points: np.ndarray, max_tilt_deg: float = 15.0, step_deg: float = 5.0,
                    clearance_m: float = 0.002, radius_m: float = 0.05,
-                   table_clearance_m: float = 0.0) -> dict:
+                   table_clearance_m: float = 0.0, enclosure_depth_m: float | None = None,
+                   tube_m: float = 0.006) -> dict:
     """The frame turned about its own x axis through p1 by the smallest multiple of step_deg
     (up to max_tilt_deg, either sign) whose p2 and p3 lie at most clearance_m inside the tool
+    (`tool_depth` with enclosure_depth_m and tube_m; None: the local hull alone)
     and at least table_clearance_m above the table top (z = 0 of the table frame); when no
     turn meets both, the smallest that meets the first; unturned when none does or when
     max_tilt_deg is 0.
@@ -53,8 +96,8 @@ def clear_template(p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
     def placed(angle_deg: float):
         turned = rot @ _about_x(np.radians(angle_deg))
         p2, p3 = template_keypoints(p1, turned, template)
-        depth = max(local_hull_depth(tool_points, p2, radius_m),
-                    local_hull_depth(tool_points, p3, radius_m))
+        depth = max(tool_depth(tool_points, p2, radius_m, enclosure_depth_m, tube_m),
+                    tool_depth(tool_points, p3, radius_m, enclosure_depth_m, tube_m))
         short = max(0.0, table_clearance_m - min(p2[2], p3[2]))
         return turned, p2, p3, depth, short
 

@@ -193,13 +193,18 @@ def _principal_axis(points: np.ndarray, smallest: bool = False) -> np.ndarray:
 
 
 def _ycb_frames(spec: dict, part_points: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Annotations from object.json "frames": name -> {"part", and "axis" (a fixed vector) or
+    the part's principal axis signed by "sign": its largest axis, its smallest with "normal",
+    or with "horizontal" the largest of its vertices projected onto the scan's table plane
+    (xy): a head that stands level but is turned about the vertical in the scan."""
     frames = {}
     for key, f in spec["frames"].items():
         pts = part_points[f["part"]]
         if "axis" in f:
             axis = np.asarray(f["axis"], float)
         else:
-            axis = _principal_axis(pts, smallest=f.get("normal", False))
+            fitted = pts * np.array([1.0, 1.0, 0.0]) if f.get("horizontal") else pts
+            axis = _principal_axis(fitted, smallest=f.get("normal", False))
             if axis @ np.asarray(f["sign"], float) < 0:
                 axis = -axis
         frames[key] = axis / np.linalg.norm(axis)

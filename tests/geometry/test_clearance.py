@@ -1,7 +1,7 @@
 """Template clearance: penetration from a tool's points, and the turn that clears p2 and p3."""
 import numpy as np
 
-from stages.geometry.clearance import clear_template, local_hull_depth
+from stages.geometry.clearance import clear_template, enclosed, local_hull_depth, tool_depth
 from stages.geometry.keypoints import HandTemplate, template_keypoints
 
 
@@ -91,3 +91,37 @@ def test_the_tool_comes_first_when_the_table_cannot_be_cleared():
     far = clear_template(p1 - np.array([0.03, 0.0, 0.0]), rot, tmpl, pts, max_tilt_deg=20,
                          table_clearance_m=0.5)
     assert far["tilt_deg"] == 0 and far["depth_before_m"] == 0.0
+
+
+def _box_surface(lo, hi, n, rng):
+    """n points on the surface of the box [lo, hi] (m), spread by face area."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    size = hi - lo
+    areas = np.array([size[1] * size[2], size[0] * size[2], size[0] * size[1]] * 2)
+    face = rng.choice(6, size=n, p=areas / areas.sum())
+    pts = lo + rng.uniform(0, 1, (n, 3)) * size
+    axis = face % 3
+    pts[np.arange(n), axis] = np.where(face < 3, lo[axis], hi[axis])
+    return pts
+
+
+def _sprayer_like(seed=0):
+    """A body standing on the table (no bottom face: the views never see it) under a head
+    that overhangs its front (+y) by 3 cm, 2 cm above the body's top."""
+    rng = np.random.default_rng(seed)
+    body = _box_surface([-0.04, -0.04, 0.0], [0.04, 0.04, 0.18], 6000, rng)
+    head = _box_surface([-0.02, -0.04, 0.20], [0.02, 0.07, 0.26], 3000, rng)
+    return np.vstack([body[body[:, 2] > 0.002], head])
+
+
+def test_a_crook_the_hull_fills_counts_as_outside():
+    pts = _sprayer_like()
+    crook = np.array([0.0, 0.055, 0.19])      # under the overhang, in front of the body
+    inside = np.array([0.0, 0.0, 0.12])       # in the body
+    assert local_hull_depth(pts, crook) > 0.005                  # the hull calls it solid
+    assert not enclosed(pts, crook) and enclosed(pts, inside)
+    assert tool_depth(pts, crook) == 0.0
+    assert tool_depth(pts, inside) == local_hull_depth(pts, inside) > 0.02
+    assert tool_depth(pts, crook, enclosure_depth_m=None) == local_hull_depth(pts, crook)
+    # the table closes the missing bottom face: a point low in the body is still enclosed
+    assert enclosed(pts, np.array([0.0, 0.0, 0.01]))
