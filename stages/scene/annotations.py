@@ -15,7 +15,8 @@ Conventions (signs matter; the metric code relies on them):
 - `forward_axis`: the direction the tool points or works along: drill chuck (drill bit
   direction), hammer striking face normal (away from the claw), knife / screwdriver / spatula
   / scissors / umbrella / pliers tip direction, spray bottle nozzle (its head's long horizontal
-  axis: the scan stands turned 17 deg from its +y), flashlight beam, mouse front. `forward_axis_point` is the centroid of the working part (the tip for primitives).
+  axis: the scan stands turned 17 deg from its +y), flashlight beam, mouse front.
+  `forward_axis_point` is the centroid of the working part (the tip for primitives).
 - `rotation_axis`: axis a cap, valve wheel or mug turns about, pointing out of the opening
   (bottle: up through the cap; valve: up through the wheel, so opening is a right-handed
   (counter-clockwise from above) turn about it). `rotation_axis_point` lies on the axis at the
