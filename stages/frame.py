@@ -90,9 +90,18 @@ class FrameParams:
     a concavity the hull fills (the crook between a spray bottle's trigger and its body, 1-2 cm
     deep in the hull) and counts as outside, metres; None: the hull alone (before session 27:
     the sprayer's press kept p2 1 cm inside its body, docs/results/lsr.md)."""
-    template_enclosure_tube_m: float = 0.006
-    """A ray meets the tool where it passes within this distance of a Gaussian centre, m
-    (about the spacing of a tool's Gaussians)."""
+    template_enclosure_tube_m: float = 0.010
+    """A ray meets the tool where it passes within this distance of a Gaussian centre, m:
+    about twice the spacing of a tool's Gaussians, so that a face the views barely saw (the
+    top of a spray bottle's body under its head) still closes; at 6 mm the sprayer's p2 kept
+    5-6 mm inside that face (docs/results/lsr.md, session 27)."""
+    feasible_part: bool = True
+    """When no turn clears the template off the tool at the query's part cluster (p2 or p3
+    still deeper than template_clearance_m), the query's other part clusters are tried, most
+    confident first, and the first whose template clears is taken: a region the hand cannot
+    take in the task's grasp is not the part to use (the spray bottle scene's field calls a
+    patch of the body "button" more confidently than the trigger, docs/results/lsr.md,
+    session 27). False: the query's part cluster only (published)."""
     table_clearance_m: float = 0.02
     """p2 and p3 must lie this far above the table top (z = 0 of the table frame), else the
     template turns as for the tool (template_max_tilt_deg), metres: the palm heel and the
@@ -130,16 +139,11 @@ def hand_template_for(g_t: str, g_r: str) -> tuple[HandTemplate, dict]:
     return HandTemplate.from_mapping(raw), raw
 
 
-@stage(inputs=("query", "klp"), params=FrameParams, outputs=("arrays", "record", "files"))
-def frame(query: Artifact, klp: Artifact, params: FrameParams) -> Output:
-    kappa, tau = klp.record["kappa"], klp.record["tau"]
-    if (kappa, tau) not in FRAME_RULES:
-        rows = ", ".join(f"{k}/{t}" for k, t in sorted(FRAME_RULES))
-        raise StageInputError(f"frame: no local-frame rule for kappa={kappa!r}, tau={tau!r}; "
-                              f"the table has {rows}; fix the sextuple (klp)")
-    p1 = p1_query = np.asarray(query.arrays["p1"], dtype=np.float64)
-    object_points = np.asarray(query.arrays["object_points"], dtype=np.float64)
-    part_points = np.asarray(query.arrays["part_points"], dtype=np.float64)
+def _placed(kappa: str, tau: str, p1: np.ndarray, object_points: np.ndarray,
+            part_points: np.ndarray, template: HandTemplate, query: Artifact,
+            params: FrameParams) -> tuple:
+    """The local frame at a part cluster and the template turned clear: (p1 as the rules move
+    it, R [3, 3], z rule, y rule, fit notes, FrameParams.clear's dict)."""
     notes: dict = {}
     if params.rule == "task_topology":
         try:
@@ -154,10 +158,37 @@ def frame(query: Artifact, klp: Artifact, params: FrameParams) -> Output:
                            np.asarray(query.arrays["p1_log_scales"])[None, :],
                            object_points.mean(axis=0))
         z_rule, y_rule = "gaussian_normal", "table_x"
-    template, raw = hand_template_for(klp.record["g_t"], klp.record["g_r"])
     # a fixed template can put the little finger or the palm heel inside a tapered part
-    cleared = params.clear(p1, rot, template, object_points)
+    return p1, rot, z_rule, y_rule, notes, params.clear(p1, rot, template, object_points)
+
+
+@stage(inputs=("query", "klp"), params=FrameParams, outputs=("arrays", "record", "files"))
+def frame(query: Artifact, klp: Artifact, params: FrameParams) -> Output:
+    kappa, tau = klp.record["kappa"], klp.record["tau"]
+    if (kappa, tau) not in FRAME_RULES:
+        rows = ", ".join(f"{k}/{t}" for k, t in sorted(FRAME_RULES))
+        raise StageInputError(f"frame: no local-frame rule for kappa={kappa!r}, tau={tau!r}; "
+                              f"the table has {rows}; fix the sextuple (klp)")
+    p1_query = np.asarray(query.arrays["p1"], dtype=np.float64)
+    object_points = np.asarray(query.arrays["object_points"], dtype=np.float64)
+    template, raw = hand_template_for(klp.record["g_t"], klp.record["g_r"])
+    candidates = [(p1_query, np.asarray(query.arrays["part_points"], dtype=np.float64))]
+    if params.rule == "task_topology" and params.feasible_part \
+            and "part_candidates_p1" in query.arrays:
+        ranks = np.asarray(query.arrays["object_part_rank"])
+        starts = np.asarray(query.arrays["part_candidates_p1"], dtype=np.float64)
+        candidates += [(starts[k], object_points[ranks == k]) for k in range(1, len(starts))]
+    for rank, (start, part_points) in enumerate(candidates):
+        placed = _placed(kappa, tau, start, object_points, part_points, template, query, params)
+        if rank == 0:
+            first = placed
+        if placed[-1]["depth_m"] <= params.template_clearance_m:
+            break
+    else:                            # no candidate clears: the query's part, as it is
+        placed, rank = first, 0
+    p1, rot, z_rule, y_rule, notes, cleared = placed
     rot, p2, p3 = cleared["rot"], cleared["p2"], cleared["p3"]
+    part_points = candidates[rank][1]
     record = {
         "kappa": kappa, "tau": tau, "rule": params.rule, "z_rule": z_rule, "y_rule": y_rule,
         "R": rot.tolist(), "p1": p1.tolist(), "p2": p2.tolist(), "p3": p3.tolist(),
@@ -170,6 +201,7 @@ def frame(query: Artifact, klp: Artifact, params: FrameParams) -> Output:
         "template_tilt_deg": cleared["tilt_deg"],
         "template_depth_m": {"before": cleared["depth_before_m"], "after": cleared["depth_m"]},
         "template_below_table_m": cleared["table_short_m"],
+        "part_candidate": rank, "part_candidates": len(candidates),
     }
     title = f"{klp.record.get('tool', '')}: {kappa} / {tau} ({z_rule}, {y_rule})"
     picture = localisation_png(object_points, part_points, p1, p2, p3, rot, title)

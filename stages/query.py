@@ -195,6 +195,15 @@ def _text_encoder(masks: Artifact):
     return encode
 
 
+def _part_ranks(found) -> np.ndarray:
+    """int16 [M]: per tool Gaussian, 0 in the chosen part cluster, k in alternative k, else -1."""
+    rank = np.full(len(found.object_index), -1, dtype=np.int16)
+    position = {int(g): i for i, g in enumerate(found.object_index)}
+    for k, index in enumerate([found.part_index] + [a[2] for a in found.alternatives]):
+        rank[[position[int(g)] for g in index]] = k
+    return rank
+
+
 @stage(inputs=("splat", "klp", "masks"), params=QueryParams)
 def query(splat: Artifact, klp: Artifact, masks: Artifact, params: QueryParams) -> Output:
     from stages.perception.prompts import name_embeddings, sibling_parts
@@ -258,6 +267,10 @@ def query(splat: Artifact, klp: Artifact, masks: Artifact, params: QueryParams) 
         # the Gaussian at p1, for the "without local frame" ablation (frame from its normal)
         "p1_quat": np.asarray(splat.arrays["quats"])[found.p1_index],
         "p1_log_scales": np.asarray(splat.arrays["log_scales"])[found.p1_index],
+        # the other part clusters, for the frame stage's feasibility check: p1 of each (row 0
+        # is p1) and each tool Gaussian's cluster rank (0: the part, k: alternative k, -1: none)
+        "part_candidates_p1": np.vstack([found.p1] + [a[0] for a in found.alternatives]),
+        "object_part_rank": _part_ranks(found),
     }
     record = {
         "tool": tool, "g_a": g_a, "p1": found.p1.tolist(), "p1_index": found.p1_index,

@@ -7,6 +7,7 @@
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Callable, Union
 
@@ -43,6 +44,7 @@ class LocateParams:
         this distance (metres) of the cluster's convex hull, i.e. on its outer surface: a
         field has Gaussians inside a solid part too, and the nearest Gaussian to a bottle
         body's centroid is often one of them (1.4 cm deep). 0: the nearest Gaussian of all.
+    max_alternatives: how many of the other part clusters are returned (Located.alternatives).
     """
 
     temperature: float = 0.5
@@ -59,6 +61,7 @@ class LocateParams:
     part_temperature: float = 0.0
     part_peak_fraction: float = 0.0
     p1_surface_m: float = 0.003
+    max_alternatives: int = 4
 
 
 def surface_index(points: np.ndarray, surface_m: float) -> np.ndarray:
@@ -107,6 +110,9 @@ class Located:
     part_relevance: [N] float32 normalised part relevance (0 outside the tool).
     object_confidence / part_confidence: the chosen clusters' scores.
     object_clusters / part_clusters: how many clusters each level found.
+    alternatives: the other part clusters inside the tool, most confident first, each as
+    (p1 [3], its Gaussian's index, the cluster's indices [K_i], confidence), p1 chosen as for
+    the chosen cluster (at most max_alternatives of them).
     """
 
     p1: np.ndarray
@@ -119,6 +125,7 @@ class Located:
     part_confidence: float
     object_clusters: int
     part_clusters: int
+    alternatives: list = dataclasses.field(default_factory=list)
 
 
 def opaque_mask(opacity_logits: np.ndarray | None, n: int, min_opacity: float) -> np.ndarray:
@@ -213,17 +220,28 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
         chosen = holding[0] if holding else chosen
         part_index = np.sort(object_index[inside[chosen.index]])
     else:
-        part_index = np.sort(object_index[inside[chosen.index]])
-        # the centroid of a curved part lies inside it: snap to the part's nearest Gaussian on
-        # the part's outer surface
-        shell = part_index[surface_index(means[part_index], p.p1_surface_m)]
-        p1, k = snap_to_nearest(chosen.centroid, means[shell])
-        p1_index = int(shell[k])
+        p1, p1_index, part_index = _cluster_keypoint(means, object_index[inside[chosen.index]],
+                                                     chosen.centroid, p.p1_surface_m)
+    alternatives = [(*_cluster_keypoint(means, object_index[inside[c.index]], c.centroid,
+                                        p.p1_surface_m), c.confidence)
+                    for c in part_clusters if c is not chosen][:p.max_alternatives]
     return Located(p1=p1, p1_index=p1_index, object_index=object_index,
                    part_index=part_index, object_relevance=obj_rel, part_relevance=part_rel,
                    object_confidence=clusters[0].confidence,
                    part_confidence=chosen.confidence,
-                   object_clusters=len(clusters), part_clusters=len(part_clusters))
+                   object_clusters=len(clusters), part_clusters=len(part_clusters),
+                   alternatives=alternatives)
+
+
+def _cluster_keypoint(means: np.ndarray, index: np.ndarray, centroid: np.ndarray,
+                      surface_m: float) -> tuple[np.ndarray, int, np.ndarray]:
+    """p1 of a part cluster (Gaussian indices [K]): the centroid of a curved part lies inside
+    it, so p1 is the cluster's Gaussian nearest the centroid on its outer surface. Returns
+    (p1 [3], its index, the sorted indices)."""
+    part_index = np.sort(index)
+    shell = part_index[surface_index(means[part_index], surface_m)]
+    p1, k = snap_to_nearest(centroid, means[shell])
+    return p1, int(shell[k]), part_index
 
 
 def tool_votes(object_features: np.ndarray, index: np.ndarray, names_embeddings: np.ndarray

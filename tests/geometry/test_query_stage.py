@@ -98,6 +98,12 @@ def test_query_stage_finds_the_trigger(splat_and_labels):
     assert set(part[out.arrays["object_index"]]) <= {"drill button", "drill body"}
     assert out.arrays["object_points"].shape == (out.record["n_object"], 3)
     np.testing.assert_allclose(splat.arrays["means"][out.record["p1_index"]], p1)
+    # the part clusters for the frame stage: row 0 is p1, rank 0 the part's Gaussians
+    rank = out.arrays["object_part_rank"]
+    np.testing.assert_allclose(out.arrays["part_candidates_p1"][0], p1)
+    assert len(out.arrays["part_candidates_p1"]) == min(out.record["part_clusters"], 5) \
+        == rank.max() + 1
+    np.testing.assert_array_equal(out.arrays["object_index"][rank == 0], out.arrays["part_index"])
 
 
 @pytest.mark.slow

@@ -100,3 +100,26 @@ def test_grasp_stage_reports_an_unreachable_pose(query_artifact):
     out = grasp(_artifact("frame", far, fr.record), klp, GraspParams(ik_restarts=1))
     assert out.record["ik"]["reachable"] is False
     assert out.record["ik"]["residual_m"] > 0.5
+
+
+def test_frame_stage_takes_the_next_part_cluster_when_the_template_cannot_clear(query_artifact):
+    """The query's most confident part cluster sits where grasptype_1's template stays deep in
+    the tool at every turn (the drill's barrel top); its second one is the trigger. The frame
+    stage takes the trigger, and with feasible_part off keeps the first."""
+    art, tool = query_artifact
+    pts = art.arrays["object_points"]
+    wrong_p1 = pts[9739]
+    wrong = np.linalg.norm(pts - wrong_p1, axis=1) < 0.015
+    rank = np.where(wrong, 0, np.where(tool["part"], 1, -1)).astype(np.int16)
+    arrays = dict(art.arrays, p1=wrong_p1, part_points=pts[wrong], object_part_rank=rank,
+                  part_candidates_p1=np.vstack([wrong_p1, art.arrays["p1"]]))
+    ranked = _artifact("query", arrays, art.record)
+    klp = _artifact("klp", {}, KLP)
+    out = frame(ranked, klp, FrameParams())
+    assert out.record["part_candidate"] == 1 and out.record["part_candidates"] == 2
+    assert out.record["template_depth_m"]["after"] <= FrameParams().template_clearance_m
+    on_trigger = frame(art, klp, FrameParams())          # the trigger as the only cluster
+    np.testing.assert_allclose(out.arrays["p1"], on_trigger.arrays["p1"])
+    kept = frame(ranked, klp, FrameParams(feasible_part=False))
+    assert kept.record["part_candidate"] == 0 and kept.record["part_candidates"] == 1
+    assert kept.record["template_depth_m"]["after"] > 0.01
