@@ -90,11 +90,12 @@ class FrameParams:
     a concavity the hull fills (the crook between a spray bottle's trigger and its body, 1-2 cm
     deep in the hull) and counts as outside, metres; None: the hull alone (before session 27:
     the sprayer's press kept p2 1 cm inside its body, docs/results/lsr.md)."""
-    template_enclosure_tube_m: float = 0.010
+    template_enclosure_tube_m: float = 0.008
     """A ray meets the tool where it passes within this distance of a Gaussian centre, m:
-    about twice the spacing of a tool's Gaussians, so that a face the views barely saw (the
-    top of a spray bottle's body under its head) still closes; at 6 mm the sprayer's p2 kept
-    5-6 mm inside that face (docs/results/lsr.md, session 27)."""
+    wider than the spacing of a tool's Gaussians, so that a face the views barely saw (the
+    top of a spray bottle's body under its head) still closes. At 6 mm the sprayer's p2 kept
+    5-6 mm inside that face; at 10 mm the oracle's lying sprayer no longer clears its crook
+    (docs/results/lsr.md, session 27)."""
     feasible_part: bool = True
     """When no turn clears the template off the tool at the query's part cluster (p2 or p3
     still deeper than template_clearance_m), the query's other part clusters are tried, most
