@@ -4,7 +4,8 @@ The (kappa, tau) row of the paper's table picks the rules for z and y (stages/ge
 local_frame.py); g_t and g_r pick the hand's measured three-point template (stages.hand);
 p2 and p3 follow from p1, the frame and the template (stages/geometry/keypoints.py), the
 template turned about p1 where that keeps them out of the tool (stages/geometry/clearance.py).
-Everything is in the table frame (z up, gravity -z).
+Where no turn does, the query's next most confident part cluster whose template clears is
+taken instead (FrameParams.feasible_part). Everything is in the table frame (z up, gravity -z).
 """
 from __future__ import annotations
 
