@@ -104,11 +104,11 @@ def test_grasp_stage_reports_an_unreachable_pose(query_artifact):
 
 def test_frame_stage_takes_the_next_part_cluster_when_the_template_cannot_clear(query_artifact):
     """The query's most confident part cluster sits where grasptype_1's template stays deep in
-    the tool at every turn (the drill's barrel top); its second one is the trigger. The frame
-    stage takes the trigger, and with feasible_part off keeps the first."""
+    the tool at every turn (the back of the drill's body); its second one is the trigger. The
+    frame stage takes the trigger, and with feasible_part off keeps the first."""
     art, tool = query_artifact
     pts = art.arrays["object_points"]
-    wrong_p1 = pts[9739]
+    wrong_p1 = pts[21893]
     wrong = np.linalg.norm(pts - wrong_p1, axis=1) < 0.015
     rank = np.where(wrong, 0, np.where(tool["part"], 1, -1)).astype(np.int16)
     arrays = dict(art.arrays, p1=wrong_p1, part_points=pts[wrong], object_part_rank=rank,
