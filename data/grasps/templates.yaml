@@ -117,22 +117,26 @@ templates:
       calibrated_parts:
         spray_bottle_button:
           wrist_from_hand_base:
-          - - 0.075542
-            - 0.981616
-            - -0.175286
-            - -0.074872
-          - - 0.996958
-            - -0.07773
-            - -0.005636
-            - 0.031331
-          - - -0.019157
-            - -0.174328
-            - -0.984501
-            - 0.003222
+          - - 0.104559
+            - 0.978952
+            - -0.175273
+            - -0.073914
+          - - 0.957551
+            - -0.051494
+            - 0.283625
+            - 0.068578
+          - - 0.26863
+            - -0.19749
+            - -0.942781
+            - 0.018264
           - - 0.0
             - 0.0
             - 0.0
             - 1.0
+          approach_wrist:
+          - -0.000105
+          - -0.288597
+          - 0.957451
           source: 'library spray bottle (YCB 022_windex_bottle) upright at the origin,
             trigger anchor as p1 (combination_case(''press'', ''spray_bottle''));
             random then local searches from the drill placement (wrist-frame shifts,

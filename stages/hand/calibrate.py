@@ -20,7 +20,9 @@ from stages.hand.templates import (TEMPLATES_YAML, frame_from_points, load_templ
 
 # Each entry, keyed (g_t, g_r) or (g_t, g_r, g_a) for a placement used only on that functional
 # part: the ideal keypoint p1 and local frame (columns x, y, z) of the object in its
-# simulated pose, and the world_from_hand_base that worked there (all metres, table frame).
+# simulated pose, and the world_from_hand_base that worked there (all metres, table frame);
+# optionally approach_world [3], the direction the hand approached in when it was found
+# (default: the wrist z of that local frame).
 CALIBRATIONS = {
     ("grasptype_1", "index_finger"): {
         "source": "library (YCB) drill standing upright at the origin, trigger anchor as p1 "
@@ -43,8 +45,13 @@ CALIBRATIONS = {
                   "searches from the drill placement (wrist-frame shifts, turns about p1, J): "
                   "a second random search around it (100 candidates, 2 jittered trials each, then the "
                   "best 7 on 8): 5/8 held it and pulled the trigger",
+        # Re-expressed in session 28 on the corrected forward axis (the head's, 16.8 deg from
+        # the object +y the placement was searched on); the hand's world pose and its approach
+        # (along object +y, the old frame's z) are unchanged.
         "p1": [0.028377, 0.046353, 0.229147],
-        "local_frame": [[-0.999586, -0.028789, 0.0], [0.0, 0.0, 1.0], [-0.028789, 0.999586, 0.0]],
+        "local_frame": [[-0.95745, 0.000347, 0.288597], [0.288597, -0.000105, 0.957451],
+                        [0.000362, 1.0, 0.0]],
+        "approach_world": [0.0, 1.0, 0.0],
         "world_from_hand_base": [[0.99437, -0.105958, -0.000587, 0.061851],
                                  [-0.019157, -0.174328, -0.984501, -0.080125],
                                  [0.104212, 0.978971, -0.175376, 0.155208],
@@ -134,8 +141,12 @@ def calibrate(grasp_type: str, finger: str, entry: dict) -> dict:
     world_from_wrist = wrist_from_points(np.asarray(entry["p1"], float),
                                          np.asarray(entry["local_frame"], float), template)
     wrist_from_hand = np.linalg.inv(world_from_wrist) @ np.asarray(entry["world_from_hand_base"])
-    return {"wrist_from_hand_base": np.round(wrist_from_hand, 6).tolist(),
-            "source": entry["source"]}
+    out = {"wrist_from_hand_base": np.round(wrist_from_hand, 6).tolist()}
+    if "approach_world" in entry:  # the placement was found approaching along another axis
+        approach = world_from_wrist[:3, :3].T @ np.asarray(entry["approach_world"], float)
+        out["approach_wrist"] = np.round(approach / np.linalg.norm(approach), 6).tolist()
+    out["source"] = entry["source"]
+    return out
 
 
 def main() -> None:

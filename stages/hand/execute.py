@@ -24,7 +24,7 @@ from stages.hand.model import AddObject, build_scene
 from stages.hand.phases import GraspPlan, PhaseTiming, Rollout, run_phases
 from stages.hand.scoop import (ScoopPosture, is_lying_hold, scoop_hand_pose, scoop_posture,
                                scoop_tighten_delta)
-from stages.hand.templates import hand_template, wrist_from_hand_base
+from stages.hand.templates import approach_in_wrist, hand_template, wrist_from_hand_base
 from stages.hand.verdicts import VerdictParams, gravity_test, judge
 
 STRIP_PHASES = ("pre-grasp", "approach", "coarse grasp", "functional", "lift", "hold")
@@ -192,7 +192,8 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     if functional_part is None and kappa in ("press", "click", "open") and len(obj["joints"]) == 1:
         functional_part = next(iter(obj["joints"]))  # the tool's only moving part
     hand_pose = hand_base_pose(grasp, posture)
-    approach = np.asarray(grasp["R"], float)[:, 2]
+    approach = np.asarray(grasp["R"], float) @ approach_in_wrist(
+        grasp["grasp_type"], grasp.get("functional_finger", "none"), grasp.get("part"))
     press = plan["press_targets"] if kappa in ("press", "click") else np.full(6, np.nan)
     twist = plan["twist_rad"] if kappa == "open" else 0.0
     exec_plan = GraspPlan(

@@ -225,6 +225,8 @@ def placement_in_place(case: Case, world_from_hand_base: np.ndarray):
     part = g.get("part")
     saved = parts.get(part)
     parts[part] = {"wrist_from_hand_base": wrist_from_hand.tolist()}
+    if saved is not None and "approach_wrist" in saved:  # searched with the same approach
+        parts[part]["approach_wrist"] = saved["approach_wrist"]
     try:
         yield
     finally:

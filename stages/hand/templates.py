@@ -15,7 +15,8 @@ wrist_from_hand_base places the hand's three points on p1, p2, p3. The triangle 
 the object's thickness, so where a grasp type has been calibrated in simulation
 (stages/hand/calibrate.py: a hand placement that works, expressed in the wrist frame of the
 ideal keypoints of that object) the calibrated ``wrist_from_hand_base`` is used instead;
-otherwise ``placement_offset`` (m, wrist frame, default 0) is added.
+otherwise ``placement_offset`` (m, wrist frame, default 0) is added. The hand approaches along
+the wrist z, or along a calibration's own ``approach_wrist``.
 
 Templates are measured by ``python -m stages.hand.measure_templates`` into
 data/grasps/templates.yaml.
@@ -96,6 +97,13 @@ def hand_template(grasp_type: str, functional_finger: str) -> dict:
     return out
 
 
+def _calibration(t: dict, part: str | None) -> dict | None:
+    """The calibration entry a template uses for g_a = part: the part's own
+    (``calibrated_parts``) over the type's general one; None when uncalibrated."""
+    by_part = t.get("calibrated_parts") or {}
+    return by_part[part] if part in by_part else t.get("calibrated")
+
+
 def wrist_from_hand_base(grasp_type: str, functional_finger: str, part: str | None = None
                          ) -> np.ndarray:
     """4x4: pose of the hand base in the wrist frame of this grasp type and g_r, including the
@@ -106,11 +114,20 @@ def wrist_from_hand_base(grasp_type: str, functional_finger: str, part: str | No
     wins over the type's general calibration.
     """
     t = hand_template(grasp_type, functional_finger)
-    by_part = t.get("calibrated_parts") or {}
-    if part in by_part:
-        return np.asarray(by_part[part]["wrist_from_hand_base"], float)
-    if t.get("calibrated") is not None:
-        return np.asarray(t["calibrated"]["wrist_from_hand_base"], float)
+    calibration = _calibration(t, part)
+    if calibration is not None:
+        return np.asarray(calibration["wrist_from_hand_base"], float)
     out = t["wrist_from_hand_base"].copy()
     out[:3, 3] += t["placement_offset"]
     return out
+
+
+def approach_in_wrist(grasp_type: str, functional_finger: str, part: str | None = None
+                      ) -> np.ndarray:
+    """Unit [3]: the direction the hand moves in during the approach, in the wrist frame. The
+    wrist z (palm heel -> functional fingertip) unless the calibration was found approaching
+    along another (``approach_wrist``: a placement re-expressed on a corrected local frame keeps
+    the approach it was searched with)."""
+    calibration = _calibration(hand_template(grasp_type, functional_finger), part) or {}
+    approach = np.asarray(calibration.get("approach_wrist", (0.0, 0.0, 1.0)), float)
+    return approach / np.linalg.norm(approach)
