@@ -117,3 +117,25 @@ def test_every_template_is_measured_in_its_grasp_types_library_posture():
         J = f2f(g, "strong")[0]
         for finger, t in templates[g].items():
             assert np.allclose(t["posture"], J, atol=1e-3), (g, finger, t["posture"], J)
+
+
+def test_a_re_expressed_calibration_keeps_the_approach_it_was_found_with():
+    # the sprayer's press placement was searched approaching along object +y and re-expressed
+    # on the head's forward axis (17 deg away): the stored approach_wrist turns the wrist z back
+    from stages.hand.calibrate import CALIBRATIONS, calibrate, wrist_from_points
+    from stages.hand.templates import approach_in_wrist
+
+    assert np.allclose(approach_in_wrist("grasptype_13", "none"), [0.0, 0.0, 1.0])
+    key = ("grasptype_1", "index_finger", "spray_bottle_button")
+    entry = CALIBRATIONS[key]
+    local_frame = np.asarray(entry["local_frame"])
+    approach = approach_in_wrist(*key)
+    stored = calibrate(*key[:2], entry)
+    assert np.allclose(stored["approach_wrist"], approach, atol=1e-6)
+    wrist = wrist_from_points(np.asarray(entry["p1"]), local_frame, hand_template(*key[:2]))
+    world = wrist[:3, :3] @ approach
+    assert np.allclose(world, entry["approach_world"], atol=1e-5)
+    assert np.degrees(np.arccos(np.clip(local_frame[:, 2] @ world, -1, 1))) > 15.0
+    # with no approach_world the calibration leaves the approach at the wrist z
+    plain = calibrate(*key[:2], {k: v for k, v in entry.items() if k != "approach_world"})
+    assert "approach_wrist" not in plain
