@@ -89,7 +89,8 @@ grasp_types:
     targets: [1.0063, 0.0492, 0.8634, 1.3062, 1.2244, 1.3398]
     # the drill's raked grip: calibrated with its own placement (calibrate.py; session 12:
     # searched on trials with erred keypoints)
-    part_targets: {drill_handle: [0.8589, 0.1403, 1.3001, 1.2907, 0.8926, 0.9761]}
+    part_targets: {drill_handle: [0.8589, 0.1403, 1.3001, 1.2907, 0.8926, 0.9761],
+                   spray_bottle_body: [0.853, 0.1344, 0.9441, 1.2731, 1.0071, 1.34]}
     tighten: [thumb_pitch, index, middle, ring, little]
     press: null
   grasptype_8:

@@ -1327,6 +1327,31 @@ templates:
             0.005): on 50 fresh trials (seeds 11, 21) 32/50 with erred keypoints (before:
             19/50) and 31/50 with ideal ones (before: 31/50); the hand 1 cm higher
             on the grip'
+        spray_bottle_body:
+          wrist_from_hand_base:
+          - - -0.13588
+            - 0.984849
+            - 0.107747
+            - -0.052621
+          - - 0.072332
+            - 0.118327
+            - -0.990337
+            - -0.12011
+          - - -0.988082
+            - -0.126773
+            - -0.087315
+            - 0.077659
+          - - 0.0
+            - 0.0
+            - 0.0
+            - 1.0
+          source: 'library spray bottle upright at the origin, ideal hold keypoint
+            on the body''s back (combination_case(''hold'', ''spray_bottle'')); stages.hand.placement_search
+            --start current (the bottle''s grasptype_7 placement) --candidates 30
+            --local 30 --trials 12 --seed 0 --trial-seed 5 --shift-m 0.015 --turn-deg
+            12 --joint-rad 0.25 --frame-turn-deg 6 --frame-shift-m 0.006 (session
+            28): on fresh trials 13/20 ideal (the bottle''s placement: 4/20) and 13/30
+            with erred keypoints (5/30)'
   grasptype_8:
     thumb:
       L12: 0.05543

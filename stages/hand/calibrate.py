@@ -103,6 +103,24 @@ CALIBRATIONS = {
                                  [-0.056324, 0.994717, 0.085824, 0.066818],
                                  [0, 0, 0, 1]],
     },
+    ("grasptype_7", "none", "spray_bottle_body"): {
+        "source": "library spray bottle upright at the origin, ideal hold keypoint on the body's "
+                  "back (combination_case('hold', 'spray_bottle')); stages.hand.placement_search "
+                  "--start current (the bottle's grasptype_7 placement) --candidates 30 --local "
+                  "30 --trials 12 --seed 0 --trial-seed 5 --shift-m 0.015 --turn-deg 12 "
+                  "--joint-rad 0.25 --frame-turn-deg 6 --frame-shift-m 0.006 (session 28): on "
+                  "fresh trials 13/20 ideal (the bottle's placement: 4/20) and 13/30 with erred "
+                  "keypoints (5/30)",
+        "p1": [-0.001552, -0.032401, 0.098805],
+        # Hold x standing body: z = the head's forward axis made orthogonal to the body's
+        # axis, y = the body's axis (up).
+        "local_frame": [[-0.95745, -0.028655, 0.287171], [0.288597, -0.096316, 0.952594],
+                        [0.000362, 0.994938, 0.100487]],
+        "world_from_hand_base": [[-0.2106, 0.048666, -0.97636, -0.124578],
+                                 [-0.949028, -0.249768, 0.192255, -0.024297],
+                                 [-0.234508, 0.967082, 0.098787, 0.043158],
+                                 [0, 0, 0, 1]],
+    },
     ("grasptype_7", "none", "drill_handle"): {
         "source": "library drill upright at the origin, ideal hold keypoint on the grip's back "
                   "(combination_case('hold', 'drill')); stages.hand.placement_search: --start "
