@@ -30,7 +30,7 @@ bench: setup
 	$(PY) -m bench.run_all
 
 eval: setup
-	$(BLADA) eval all --workers 2
+	$(BLADA) eval all
 
 report: setup
 	$(BLADA) report --scene $(scene)
