@@ -12,6 +12,7 @@ Definitions (heat >= 0 [h,w], gt bool [h,w]; eps = 1e-12):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -285,7 +286,7 @@ def evaluate_parts(*, head_paths: list[str] | None = None, scenes_per_item: int 
     from stages.perception.features import object_context
 
     torch.set_num_threads(n_threads)
-    repo = __import__("pathlib").Path(__file__).resolve().parents[2]
+    repo = Path(__file__).resolve().parents[2]
     head_paths = head_paths or [str(repo / "data" / "perception" / "head.pt")]
     encoders = [BuiltinEncoder(load_head(p)[0], crop_size=128) for p in head_paths] \
         if head_paths != ["none"] else []  # "none": only segment and cache the views
@@ -438,6 +439,17 @@ def _sweep_figure(sweep: dict, path: str):
     plt.close(fig)
 
 
+def _portable(settings: dict) -> dict:
+    """Settings with the head paths relative to the repository (a checkout's or worktree's
+    absolute path says nothing to a reader)."""
+    repo = Path(__file__).resolve().parents[2]
+
+    def short(p: str) -> str:
+        path = Path(p)
+        return str(path.relative_to(repo)) if path.is_relative_to(repo) else p
+    return {**settings, "heads": [short(p) for p in settings.get("heads", [])]}
+
+
 def report_markdown(result: dict, command: str) -> str:
     """docs/results/parts.md from an evaluate_parts result."""
     lines = ["# Part-level relevance (paper Table I) on held-out scenes", "",
@@ -447,7 +459,7 @@ def report_markdown(result: dict, command: str) -> str:
              "the other seeds: `... --seed 1 --out .cache/perception/heads/rseed1` (and 2) (same recipe, "
              "cached descriptors). Evaluation scenes: configs/scenes/*.yaml (benchmark, never "
              "trained on) and random scenes with seeds >= 500000.", "",
-             f"Settings: {result['settings']}", "",
+             f"Settings: {_portable(result['settings'])}", "",
              "Heatmaps: part-level feature maps (2D teacher features, 80 x 60) scored with the",
              "LERF relevance against canonical negatives, times the feature norm (pixels without a",
              "feature carry no heat); ground truth: the rendered part mask at the same resolution.",
