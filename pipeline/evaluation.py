@@ -157,7 +157,7 @@ def eval_fsr(store: Store, scenes, quick: bool, trials: int | None = None,
         row = {"scene": scene, "tool": task["tool"], "kappa": task["kappa"],
                "instruction": tr.instruction}
         if tr.error:
-            row.update(fsr=0.0, error=tr.error)
+            row.update(fsr=0.0, trials=trials, error=tr.error)   # a failed run fails its trials
         else:
             result = ev.fsr_of_grasp(tr.records["capture"], tr.records["klp"]["tool"],
                                      tr.records["grasp"], trials)
@@ -173,7 +173,25 @@ def eval_fsr(store: Store, scenes, quick: bool, trials: int | None = None,
                 except (KeyError, StopIteration) as exc:      # no annotation for this task
                     row.update(fsr_gt_keypoints=None, gt_error=f"no ground truth: {exc}")
         rows.append(row)
-    return {"rows": rows, "trials": trials}
+    return {"rows": rows, "trials": trials, "per_intent": ev.fsr_per_intent(rows),
+            "per_intent_gt_keypoints": ev.fsr_per_intent(rows, "fsr_gt_keypoints")}
+
+
+def _fsr_intent_table(fsr: dict) -> str:
+    """Markdown: per-intent FSR (pooled trials, Wilson 95 % interval) against issue 9's
+    targets, for the pipeline's grasps and the ground-truth-keypoint bound."""
+    bound = {r["kappa"]: r for r in fsr.get("per_intent_gt_keypoints", [])}
+    lines = ["| intent | tasks | FSR (successes / trials) | 95 % interval | target | met | "
+             "ground-truth keypoints | its 95 % interval |", "|---|---|---|---|---|---|---|---|"]
+    for r in fsr.get("per_intent", []):
+        b = bound.get(r["kappa"], {})
+        gt = f"{b['rate']:.3f} ({b['successes']} / {b['trials']})" if b.get("trials") else ""
+        gt_ci = f"{b['ci95_low']:.2f}-{b['ci95_high']:.2f}" if b.get("trials") else ""
+        met = "" if r["met"] is None else ("yes" if r["met"] else "no")
+        lines.append(f"| {r['kappa']} | {r['tasks']} | {r['rate']:.3f} ({r['successes']} / "
+                     f"{r['trials']}) | {r['ci95_low']:.2f}-{r['ci95_high']:.2f} | "
+                     f"{r['target'] if r['target'] is not None else ''} | {met} | {gt} | {gt_ci} |")
+    return "\n".join(lines)
 
 
 def eval_scene_stages(store: Store, scenes, quick: bool) -> list[dict]:
@@ -261,6 +279,11 @@ def fsr_cli(scenes=None, quick=False, store_path=None, overrides=()) -> dict:
                        + (f"  (ground-truth keypoints {r['fsr_gt_keypoints']:.2f})"
                           if r.get("fsr_gt_keypoints") is not None else "")
                        + (f"  ({r['error']})" if r.get("error") else "") for r in result["rows"]]
+    result["lines"] += [f"{r['kappa']:6s} FSR {r['rate']:.3f} ({r['successes']}/{r['trials']}, "
+                        f"95% {r['ci95_low']:.2f}-{r['ci95_high']:.2f})"
+                        + (f"  target {r['target']}: {'met' if r['met'] else 'not met'}"
+                           if r["target"] is not None else "")
+                        for r in result["per_intent"]]
     return result
 
 
@@ -378,7 +401,7 @@ def evaluate_all(store_path=None, scenes=None, quick=False, out: Path | None = N
                     "same scene and the same sextuple (`stages.hand.fsr_cases.ideal_keypoint`). "
                     "Tilt: how far the object's initially vertical direction leans while held, "
                     "the median over the held trials (reported, not judged)."
-                    "\n\n" + ev.markdown_table(fsr["rows"], [
+                    "\n\n" + _fsr_intent_table(fsr) + "\n\n" + ev.markdown_table(fsr["rows"], [
                         ("scene", "scene"), ("tool", "tool"), ("kappa", "kappa"),
                         ("fsr", "FSR"), ("hold_rate", "hold rate"),
                         ("hold_tilt_deg", "tilt while held (deg, median)"),

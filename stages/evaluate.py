@@ -55,6 +55,13 @@ def fsr_of_grasp(capture_record: dict, tool: str, grasp_record: dict, trials: in
     return evaluate_fsr(objects, tool, grasp_record, trials=trials, seed=seed)
 
 
+def fsr_per_intent(rows: list[dict], rate_key: str = "fsr") -> list[dict]:
+    """Per-intent FSR of eval_fsr rows with Wilson 95 % intervals and the targets."""
+    from stages.metrics.fsr import per_intent
+
+    return per_intent(rows, rate_key)
+
+
 def fsr_of_ideal(capture_record: dict, klp_record: dict, trials: int, seed: int = 0) -> dict:
     """Upper bound of a task's FSR: the same trials (seed, jitter, friction) with the grasp
     built from the ground-truth keypoint and local frame of the task's part in the same scene

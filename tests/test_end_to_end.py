@@ -98,6 +98,7 @@ def test_make_eval_on_the_reduced_benchmark(drill_store, tmp_path):
         assert heading in text
     assert "drill" in text and "without_local_frame" in text and "without_hse" in text
     assert "FSR, ground-truth keypoints" in text                  # the FSR upper bound
+    assert "| intent | tasks | FSR (successes / trials) | 95 % interval | target |" in text
     # the part table scores every Table I item, and its pictures land next to the file
     assert all(item in text for item in ("hammer handle", "drill button", "valve head"))
     assert (tmp_path / "relevance_sweep_flashlight.png").stat().st_size > 0
