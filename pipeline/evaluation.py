@@ -180,18 +180,21 @@ def eval_fsr(store: Store, scenes, quick: bool, trials: int | None = None,
 def _fsr_intent_table(fsr: dict) -> str:
     """Markdown: per-intent FSR (pooled trials, Wilson 95 % interval) against issue 9's
     targets, for the pipeline's grasps and the ground-truth-keypoint bound."""
+    def rate(r):
+        return f"{r['rate']:.3f} ({r['successes']} / {r['trials']})" if r.get("trials") else None
+
+    def interval(r):
+        return f"{r['ci95_low']:.2f}-{r['ci95_high']:.2f}" if r.get("trials") else None
+
     bound = {r["kappa"]: r for r in fsr.get("per_intent_gt_keypoints", [])}
-    lines = ["| intent | tasks | FSR (successes / trials) | 95 % interval | target | met | "
-             "ground-truth keypoints | its 95 % interval |", "|---|---|---|---|---|---|---|---|"]
-    for r in fsr.get("per_intent", []):
-        b = bound.get(r["kappa"], {})
-        gt = f"{b['rate']:.3f} ({b['successes']} / {b['trials']})" if b.get("trials") else ""
-        gt_ci = f"{b['ci95_low']:.2f}-{b['ci95_high']:.2f}" if b.get("trials") else ""
-        met = "" if r["met"] is None else ("yes" if r["met"] else "no")
-        lines.append(f"| {r['kappa']} | {r['tasks']} | {r['rate']:.3f} ({r['successes']} / "
-                     f"{r['trials']}) | {r['ci95_low']:.2f}-{r['ci95_high']:.2f} | "
-                     f"{r['target'] if r['target'] is not None else ''} | {met} | {gt} | {gt_ci} |")
-    return "\n".join(lines)
+    rows = [{"kappa": r["kappa"], "tasks": r["tasks"], "rate": rate(r), "ci": interval(r),
+             "target": None if r["target"] is None else str(r["target"]), "met": r["met"],
+             "gt": rate(bound.get(r["kappa"], {})), "gt_ci": interval(bound.get(r["kappa"], {}))}
+            for r in fsr.get("per_intent", [])]
+    return _evaluation().markdown_table(rows, [
+        ("kappa", "intent"), ("tasks", "tasks"), ("rate", "FSR (successes / trials)"),
+        ("ci", "95 % interval"), ("target", "target"), ("met", "met"),
+        ("gt", "ground-truth keypoints"), ("gt_ci", "its 95 % interval")])
 
 
 def eval_scene_stages(store: Store, scenes, quick: bool) -> list[dict]:

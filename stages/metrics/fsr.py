@@ -1,8 +1,8 @@
 """FSR per intent against the sim issue's targets, with binomial confidence intervals.
 
 Ten trials per task give an FSR whose 95 % interval spans about +-0.3, so the per-intent
-summary pools the trials of the intent's tasks and states the Wilson score interval of the
-pooled rate next to the mean of the per-task rates.
+summary pools the trials of the intent's tasks and states the pooled rate with its Wilson
+score interval.
 """
 from __future__ import annotations
 
