@@ -89,8 +89,8 @@ grasp_types:
     targets: [1.0063, 0.0492, 0.8634, 1.3062, 1.2244, 1.3398]
     # the drill's raked grip: calibrated with its own placement (calibrate.py; session 12:
     # searched on trials with erred keypoints)
-    part_targets: {drill_handle: [0.8589, 0.1403, 1.3001, 1.2907, 0.8926, 0.9761],
-                   spray_bottle_body: [0.853, 0.1344, 0.9441, 1.2731, 1.0071, 1.34]}
+    part_targets: {drill_handle: [0.9752, 0.2348, 1.2455, 1.34, 0.7512, 1.3049],
+                   spray_bottle_body: [0.9555, 0.3596, 1.1835, 1.1651, 0.9462, 1.34]}
     tighten: [thumb_pitch, index, middle, ring, little]
     press: null
   grasptype_8:
@@ -113,10 +113,12 @@ grasp_types:
     description: palm over the object, index fingertip on a button or key (click mouse, kettle switch, light switch)
     tool_use: true
     functional_finger: index_finger
-    preshape: [1.30, 0.00, 0.10, 0.30, 0.30, 0.30]
+    # the thumb comes in tucked as it will stay: swung open (yaw 1.30, pitch 0) it reached
+    # the table beside the mouse before the hand did and went 10-32 mm into it (session 29)
+    preshape: [0.11, 0.19, 0.10, 0.30, 0.30, 0.30]
     targets: [1.30, 0.30, 0.30, 0.70, 0.70, 0.70]
     # the mouse, clicked palm-down where it lies: calibrated with its own placement (calibrate.py)
-    part_targets: {mouse_button: [0.0961, 0.0068, 0.1445, 0.5539, 0.0643, 0.5198]}
+    part_targets: {mouse_button: [0.1125, 0.1888, 0.2656, 0.8216, 0.1629, 0.7037]}
     tighten: []
     press: {actuator: index, target_rad: 1.00}
   grasptype_11:

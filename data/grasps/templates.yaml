@@ -1297,61 +1297,61 @@ templates:
       calibrated_parts:
         drill_handle:
           wrist_from_hand_base:
-          - - -0.118419
-            - 0.983579
-            - 0.136197
-            - 0.016462
-          - - -0.239987
-            - 0.104746
-            - -0.965109
-            - -0.125393
-          - - -0.963524
-            - -0.146973
-            - 0.223641
-            - 0.121269
+          - - 0.002047
+            - 0.994949
+            - 0.100367
+            - 0.025568
+          - - -0.098995
+            - 0.100075
+            - -0.990043
+            - -0.119162
+          - - -0.995083
+            - -0.00791
+            - 0.098699
+            - 0.110712
           - - 0.0
             - 0.0
             - 0.0
             - 1.0
           source: 'library drill upright at the origin, ideal hold keypoint on the
-            grip''s back (combination_case(''hold'', ''drill'')); stages.hand.placement_search:
-            --start power (12 seeds) then 150 random x 1 trial (turns 20 deg, shifts
-            2 cm), then local rounds (--candidates 40/20 --local 60/30, 4/8 jittered
-            trials, trial seeds 1/3, turns 10/6 deg, shifts 12/8 mm, J +-0.25/0.15):
-            6/8 held and kept under six gravity directions in the last round; the
-            bottle''s grasptype_7 placement did not transfer (0/10). Hand-drill penetration
-            while held ~7 mm (median): the grip is partly squeezed into the hulls.
-            Session 12: a search from that placement on trials with erred keypoints
-            (--candidates 30 --local 30 --trials 16 --seed 0 --trial-seed 3 --shift-m
-            0.012 --turn-deg 10 --joint-rad 0.2 --frame-turn-deg 5 --frame-shift-m
-            0.005): on 50 fresh trials (seeds 11, 21) 32/50 with erred keypoints (before:
-            19/50) and 31/50 with ideal ones (before: 31/50); the hand 1 cm higher
-            on the grip'
+            grip''s back (combination_case(''hold'', ''drill'')). Sessions 11-12''s
+            placement (power seeds, random and local rounds, then a search on erred
+            keypoints: 31/50 ideal, 32/50 erred) put the little finger 19 mm into
+            the table, which a rigid hand base goes through: 0/20 once the verdict
+            fails that. Session 29, stages.hand.placement_search from it raised by
+            10 mm (2/12): --candidates 40 --local 40 --trials 10 --trial-seed 5 --shift-m
+            0.012 --turn-deg 10 --joint-rad 0.2, then from its best on erred keypoints
+            --candidates 30 --local 30 --trials 12 --trial-seed 9 --shift-m 0.01 --turn-deg
+            8 --joint-rad 0.2 --frame-turn-deg 6 --frame-shift-m 0.006: on fresh trials
+            13/20 ideal (seed 0) and 14/30 erred by up to 6 deg / 6 mm (seed 21),
+            the hand clear of the table'
         spray_bottle_body:
           wrist_from_hand_base:
-          - - -0.13588
-            - 0.984849
-            - 0.107747
-            - -0.052621
-          - - 0.072332
-            - 0.118327
-            - -0.990337
-            - -0.12011
-          - - -0.988082
-            - -0.126773
-            - -0.087315
-            - 0.077659
+          - - -0.107023
+            - 0.994185
+            - 0.011932
+            - -0.036664
+          - - 0.203477
+            - 0.033648
+            - -0.978501
+            - -0.114806
+          - - -0.973213
+            - -0.102293
+            - -0.205896
+            - 0.072215
           - - 0.0
             - 0.0
             - 0.0
             - 1.0
           source: 'library spray bottle upright at the origin, ideal hold keypoint
-            on the body''s back (combination_case(''hold'', ''spray_bottle'')); stages.hand.placement_search
-            --start current (the bottle''s grasptype_7 placement) --candidates 30
-            --local 30 --trials 12 --seed 0 --trial-seed 5 --shift-m 0.015 --turn-deg
-            12 --joint-rad 0.25 --frame-turn-deg 6 --frame-shift-m 0.006 (session
-            28): on fresh trials 13/20 ideal (the bottle''s placement: 4/20) and 13/30
-            with erred keypoints (5/30)'
+            on the body''s back (combination_case(''hold'', ''spray_bottle'')). Session
+            28''s placement (13/20 ideal, 13/30 erred) put the little finger 25 mm
+            into the table, which a rigid hand base goes through. Session 29: stages.hand.placement_search
+            from it raised by 16 mm --candidates 30 --local 30 --trials 12 --seed
+            0 --trial-seed 5 --shift-m 0.015 --turn-deg 12 --joint-rad 0.25 --frame-turn-deg
+            6 --frame-shift-m 0.006: on fresh trials 13/20 ideal (seed 0) and 18/30
+            with keypoints erred by up to 6 deg / 6 mm (seed 21), the hand clear of
+            the table'
   grasptype_8:
     thumb:
       L12: 0.05543
@@ -1788,28 +1788,33 @@ templates:
       calibrated_parts:
         mouse_button:
           wrist_from_hand_base:
-          - - -0.161438
-            - 0.028191
-            - 0.98648
-            - 0.149369
-          - - 0.057023
-            - 0.998188
-            - -0.019194
-            - -0.026757
-          - - -0.985234
-            - 0.053153
-            - -0.162753
-            - 0.09165
+          - - 0.104209
+            - 0.142567
+            - 0.984284
+            - 0.144335
+          - - 0.265132
+            - 0.949876
+            - -0.165654
+            - -0.066383
+          - - -0.958564
+            - 0.278227
+            - 0.061187
+            - 0.121435
           - - 0.0
             - 0.0
             - 0.0
             - 1.0
           source: 'library mouse lying flat at the origin, button anchor as p1 (combination_case(''click'',
-            ''mouse'')); a palm-down seed (fingers along the mouse''s forward axis,
-            index pad 5 mm above the button, fingertips tilted 5 deg down: 16/20 seed-0
-            trials clicked in place), then stages.hand.placement_search --candidates
-            0 --local 40 --trials 5 --trial-seed 1 --shift-m 0.008 --turn-deg 8 --joint-rad
-            0.2: 20/20 seed-0 trials clicked with the mouse kept within 1 cm'
+            ''mouse'')). Session 5''s placement clicked 20/20 with the thumb 32 mm
+            inside the table (a rigid hand base goes through it), 0/20 once the verdict
+            fails that; session 29: stages.hand.placement_search --start current --candidates
+            40 --local 40 --trials 8 --trial-seed 5 --shift-m 0.015 --turn-deg 10
+            --joint-rad 0.3, then from its best --candidates 0 --local 50 --trials
+            12 --trial-seed 7 --shift-m 0.008 --turn-deg 6 --joint-rad 0.15: on fresh
+            trials 13/20 (seed 0) and 15/30 with keypoints erred by up to 4 deg /
+            4 mm (seed 21); the swung-open thumb of grasptype_10''s pre-shape still
+            reached the table in the approach, and with it tucked (data/grasps/library.yaml)
+            20/20 and 30/30, the hand within 1 mm of the table'
     middle_finger:
       L12: 0.04282
       L13: 0.12558

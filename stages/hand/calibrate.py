@@ -70,19 +70,24 @@ CALIBRATIONS = {
     },
     ("grasptype_10", "index_finger", "mouse_button"): {
         "source": "library mouse lying flat at the origin, button anchor as p1 "
-                  "(combination_case('click', 'mouse')); a palm-down seed (fingers along the "
-                  "mouse's forward axis, index pad 5 mm above the button, fingertips tilted "
-                  "5 deg down: 16/20 seed-0 trials clicked in place), then "
-                  "stages.hand.placement_search --candidates 0 --local 40 --trials 5 "
-                  "--trial-seed 1 --shift-m 0.008 --turn-deg 8 --joint-rad 0.2: 20/20 seed-0 "
-                  "trials clicked with the mouse kept within 1 cm",
+                  "(combination_case('click', 'mouse')). Session 5's placement clicked 20/20 "
+                  "with the thumb 32 mm inside the table (a rigid hand base goes through it), "
+                  "0/20 once the verdict fails that; session 29: stages.hand.placement_search "
+                  "--start current --candidates 40 --local 40 --trials 8 --trial-seed 5 "
+                  "--shift-m 0.015 --turn-deg 10 --joint-rad 0.3, then from its best "
+                  "--candidates 0 --local 50 --trials 12 --trial-seed 7 --shift-m 0.008 "
+                  "--turn-deg 6 --joint-rad 0.15: on fresh trials 13/20 (seed 0) and 15/30 "
+                  "with keypoints erred by up to 4 deg / 4 mm (seed 21); the swung-open "
+                  "thumb of grasptype_10's pre-shape still reached the table in the approach, "
+                  "and with it tucked (data/grasps/library.yaml) 20/20 and 30/30, the hand "
+                  "within 1 mm of the table",
         "p1": [0.03, 0.0, 0.03],
         # Click x surface: z = the button's press direction (down), y = the mouse's long axis
         # toward its centre.
         "local_frame": [[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
-        "world_from_hand_base": [[0.161438, -0.028191, -0.98648, -0.119369],
-                                 [0.057023, 0.998188, -0.019194, -0.026757],
-                                 [0.985234, -0.053153, 0.162753, 0.09347],
+        "world_from_hand_base": [[-0.104209, -0.142567, -0.984284, -0.114335],
+                                 [0.265132, 0.949876, -0.165654, -0.066383],
+                                 [0.958564, -0.278227, -0.061187, 0.063685],
                                  [0, 0, 0, 1]],
     },
     ("grasptype_7", "none"): {
@@ -105,44 +110,45 @@ CALIBRATIONS = {
     },
     ("grasptype_7", "none", "spray_bottle_body"): {
         "source": "library spray bottle upright at the origin, ideal hold keypoint on the body's "
-                  "back (combination_case('hold', 'spray_bottle')); stages.hand.placement_search "
-                  "--start current (the bottle's grasptype_7 placement) --candidates 30 --local "
-                  "30 --trials 12 --seed 0 --trial-seed 5 --shift-m 0.015 --turn-deg 12 "
-                  "--joint-rad 0.25 --frame-turn-deg 6 --frame-shift-m 0.006 (session 28): on "
-                  "fresh trials 13/20 ideal (the bottle's placement: 4/20) and 13/30 with erred "
-                  "keypoints (5/30)",
+                  "back (combination_case('hold', 'spray_bottle')). Session 28's placement "
+                  "(13/20 ideal, 13/30 erred) put the little finger 25 mm into the table, which "
+                  "a rigid hand base goes through. Session 29: stages.hand.placement_search "
+                  "from it raised by 16 mm --candidates 30 --local 30 --trials 12 --seed 0 "
+                  "--trial-seed 5 --shift-m 0.015 --turn-deg 12 --joint-rad 0.25 "
+                  "--frame-turn-deg 6 --frame-shift-m 0.006: on fresh trials 13/20 ideal "
+                  "(seed 0) and 18/30 with keypoints erred by up to 6 deg / 6 mm (seed 21), "
+                  "the hand clear of the table",
         "p1": [-0.001552, -0.032401, 0.098805],
         # Hold x standing body: z = the head's forward axis made orthogonal to the body's
         # axis, y = the body's axis (up).
         "local_frame": [[-0.95745, -0.028655, 0.287171], [0.288597, -0.096316, 0.952594],
                         [0.000362, 0.994938, 0.100487]],
-        "world_from_hand_base": [[-0.2106, 0.048666, -0.97636, -0.124578],
-                                 [-0.949028, -0.249768, 0.192255, -0.024297],
-                                 [-0.234508, 0.967082, 0.098787, 0.043158],
+        "world_from_hand_base": [[-0.081593, -0.025648, -0.996336, -0.12152],
+                                 [-0.975492, -0.20291, 0.085108, -0.03255],
+                                 [-0.20435, 0.978861, -0.008463, 0.058485],
                                  [0, 0, 0, 1]],
     },
     ("grasptype_7", "none", "drill_handle"): {
         "source": "library drill upright at the origin, ideal hold keypoint on the grip's back "
-                  "(combination_case('hold', 'drill')); stages.hand.placement_search: --start "
-                  "power (12 seeds) then 150 random x 1 trial (turns 20 deg, shifts 2 cm), then "
-                  "local rounds (--candidates 40/20 --local 60/30, 4/8 jittered trials, trial "
-                  "seeds 1/3, turns 10/6 deg, shifts 12/8 mm, J +-0.25/0.15): 6/8 held and "
-                  "kept under six gravity directions in the last round; the bottle's grasptype_7 "
-                  "placement did not transfer (0/10). Hand-drill penetration while held ~7 mm "
-                  "(median): the grip is partly squeezed into the hulls. Session 12: a search "
-                  "from that placement on trials with erred keypoints (--candidates 30 --local "
-                  "30 --trials 16 --seed 0 --trial-seed 3 --shift-m 0.012 --turn-deg 10 "
-                  "--joint-rad 0.2 --frame-turn-deg 5 --frame-shift-m 0.005): on 50 fresh "
-                  "trials (seeds 11, 21) 32/50 with erred keypoints (before: 19/50) and 31/50 "
-                  "with ideal ones (before: 31/50); the hand 1 cm higher on the grip",
+                  "(combination_case('hold', 'drill')). Sessions 11-12's placement (power seeds, "
+                  "random and local rounds, then a search on erred keypoints: 31/50 ideal, "
+                  "32/50 erred) put the little finger 19 mm into the table, which a rigid hand "
+                  "base goes through: 0/20 once the verdict fails that. Session 29, "
+                  "stages.hand.placement_search from it raised by 10 mm (2/12): --candidates "
+                  "40 --local 40 --trials 10 --trial-seed 5 --shift-m 0.012 --turn-deg 10 "
+                  "--joint-rad 0.2, then from its best on erred keypoints --candidates 30 "
+                  "--local 30 --trials 12 --trial-seed 9 --shift-m 0.01 --turn-deg 8 "
+                  "--joint-rad 0.2 --frame-turn-deg 6 --frame-shift-m 0.006: on fresh trials "
+                  "13/20 ideal (seed 0) and 14/30 erred by up to 6 deg / 6 mm (seed 21), the "
+                  "hand clear of the table",
         "p1": [0.019553, -0.023679, 0.064394],
         # Hold x standing handle (raked 17 deg): z = the drill's forward axis made orthogonal
         # to the handle axis, y = the handle axis (up).
         "local_frame": [[0.0, 0.289382, -0.957214], [-0.999457, 0.031555, 0.00954],
                         [0.032965, 0.956693, 0.289225]],
-        "world_from_hand_base": [[0.88803, 0.425315, -0.174659, 0.014353],
-                                 [-0.252785, 0.134324, -0.958153, -0.148385],
-                                 [-0.384055, 0.895022, 0.226797, 0.087287],
+        "world_from_hand_base": [[0.953099, 0.295492, -0.065432, 0.027094],
+                                 [-0.10837, 0.131341, -0.985396, -0.141971],
+                                 [-0.282581, 0.946274, 0.157204, 0.09274],
                                  [0, 0, 0, 1]],
     },
 }

@@ -20,7 +20,7 @@ from typing import Literal
 import numpy as np
 
 from stages.hand.library import f2f
-from stages.hand.model import AddObject, build_scene
+from stages.hand.model import AddObject, WristImpedance, build_scene
 from stages.hand.phases import GraspPlan, PhaseTiming, Rollout, run_phases
 from stages.hand.scoop import (ScoopPosture, is_lying_hold, scoop_hand_pose, scoop_posture,
                                scoop_tighten_delta)
@@ -62,6 +62,10 @@ class SimExecParams:
     """mount=franka: position of the Panda's base in the table frame (m)."""
     franka_base_yaw_rad: float = 0.0
     """mount=franka: yaw of the Panda's base about the table's z (rad)."""
+    wrist: WristImpedance | None = None
+    """None: the hand base follows its path rigidly (a mocap body). A WristImpedance: it is
+    pulled along the path by a Cartesian spring-damper (stages.hand.model.build_scene), as an
+    arm under Cartesian impedance control yields to the contacts of the closing fingers."""
 
 
 @dataclass
@@ -185,7 +189,7 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     if grasp.get("preshape") is not None:  # a calibration probe's own pre-grasp posture
         preshape = np.asarray(grasp["preshape"], float)
     scene = build_scene(scene_objects, friction=params.friction, add_object=add_object,
-                        timestep=params.timestep)
+                        timestep=params.timestep, wrist=params.wrist)
     obj = scene.objects[target]
     part = grasp.get("part")
     functional_part = part if part in obj["joints"] else None

@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from stages.hand.model import SimScene, body_pose, fingertip_force_to_torque, set_hand_pose
+from stages.hand.model import (SimScene, body_pose, fingertip_force_to_torque, set_hand_pose,
+                               step_scene)
 
 PHASES = ("pre-grasp", "approach", "coarse grasp", "tighten", "functional", "lift", "hold")
 
@@ -54,7 +55,9 @@ class Rollout:
     object_pose [S, 4, 4] (world_from_object); hand_pose [S, 4, 4] (world_from_hand_base);
     functional_q [S] (m or rad, NaN without a functional joint); contact_force [S, 6]
     (normal force N per hand part: thumb, index, middle, ring, little, palm, summed);
-    penetration_m [S] (deepest hand-object penetration); frames: phase -> rgb of its last step.
+    penetration_m [S] (deepest hand-object penetration); table_penetration_m [S] (deepest
+    hand-table penetration: centimetres when a rigid hand base is driven into the table);
+    frames: phase -> rgb of its last step.
     """
 
     time_s: list = field(default_factory=list)
@@ -66,6 +69,7 @@ class Rollout:
     functional_q: list = field(default_factory=list)
     contact_force: list = field(default_factory=list)
     penetration_m: list = field(default_factory=list)
+    table_penetration_m: list = field(default_factory=list)
     phase_end_index: dict = field(default_factory=dict)
     frames: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
@@ -73,7 +77,7 @@ class Rollout:
     def as_arrays(self) -> dict[str, np.ndarray]:
         return {k: np.asarray(getattr(self, k)) for k in (
             "time_s", "phase", "qpos_hand", "ctrl", "object_pose", "hand_pose", "functional_q",
-            "contact_force", "penetration_m")}
+            "contact_force", "penetration_m", "table_penetration_m")}
 
 
 _PART_OF_BODY_PREFIX = (("r_thumb", 0), ("r_index", 1), ("r_middle", 2), ("r_ring", 3),
@@ -137,32 +141,34 @@ def run_phases(scene: SimScene, plan: GraspPlan, target: str, timing: PhaseTimin
     approach = plan.approach_world / np.linalg.norm(plan.approach_world)
     grasp_pose = plan.world_from_hand_base.copy()
     step_count = [0]
+    hand_body = m.body("hand_base").id
+    hand_qpos = scene.hand_qpos if scene.hand_qpos is not None else slice(0, 12)
 
     def record(phase_index: int) -> None:
-        pen, forces = 0.0, np.zeros(6)
+        pen, table_pen, forces = 0.0, 0.0, np.zeros(6)
         f6 = np.zeros(6)
         for i in range(d.ncon):
             c = d.contact[i]
             g1, g2 = c.geom1, c.geom2
             hp = hand_part[g1] if hand_part[g1] >= 0 else hand_part[g2]
             other = g2 if hand_part[g1] >= 0 else g1
+            if hp >= 0 and other == scene.table_geom_id:
+                table_pen = max(table_pen, -c.dist)
             if hp < 0 or m.geom_bodyid[other] == 0 or hand_part[other] >= 0:
                 continue
             pen = max(pen, -c.dist)
             mujoco.mj_contactForce(m, d, i, f6)
             forces[hp] += abs(f6[0])
-        hand = np.eye(4)
-        hand[:3, :3] = _quat_mat(d.mocap_quat[scene.mocap_id])
-        hand[:3, 3] = d.mocap_pos[scene.mocap_id]
         out.time_s.append(d.time)
         out.phase.append(phase_index)
-        out.qpos_hand.append(d.qpos[:12].copy())
+        out.qpos_hand.append(d.qpos[hand_qpos].copy())
         out.ctrl.append(d.ctrl[scene.actuator_ids].copy())
         out.object_pose.append(body_pose(m, d, body))
-        out.hand_pose.append(hand)
+        out.hand_pose.append(body_pose(m, d, hand_body))  # where the hand is, not its target
         out.functional_q.append(float(d.qpos[fadr]) if fadr is not None else np.nan)
         out.contact_force.append(forces)
         out.penetration_m.append(pen)
+        out.table_penetration_m.append(table_pen)
 
     def step(phase_index: int, n: int, hand_pose_at=None, ctrl_at=None) -> None:
         for i in range(n):
@@ -171,7 +177,7 @@ def run_phases(scene: SimScene, plan: GraspPlan, target: str, timing: PhaseTimin
                 set_hand_pose(scene, hand_pose_at(u))
             if ctrl_at is not None:
                 d.ctrl[scene.actuator_ids] = ctrl_at(u)
-            mujoco.mj_step(m, d)
+            step_scene(scene)
             step_count[0] += 1
             if step_count[0] % timing.record_every == 0:
                 record(phase_index)
@@ -188,7 +194,7 @@ def run_phases(scene: SimScene, plan: GraspPlan, target: str, timing: PhaseTimin
         return lambda u: a + (b - a) * min(1.0, u / frac)
 
     n = lambda seconds: max(1, int(round(seconds / dt)))  # noqa: E731
-    set_hand_pose(scene, offset_pose(timing.pregrasp_offset_m))
+    set_hand_pose(scene, offset_pose(timing.pregrasp_offset_m), teleport=True)
     d.ctrl[scene.actuator_ids] = plan.preshape
     mujoco.mj_forward(m, d)
     step(0, n(timing.settle_s))
@@ -242,9 +248,3 @@ def _lifted(pose: np.ndarray, dz: float) -> np.ndarray:
     out = pose.copy()
     out[2, 3] += dz
     return out
-
-
-def _quat_mat(quat: np.ndarray) -> np.ndarray:
-    mat = np.zeros(9)
-    mujoco.mju_quat2Mat(mat, quat)
-    return mat.reshape(3, 3)

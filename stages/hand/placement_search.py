@@ -242,7 +242,8 @@ def trial_score(verdict: dict) -> float:
     """Success 1, plus partial credit that orders the failures: held 2 s (0.5), rise toward the
     lift threshold (0.25), share of the six gravity directions kept (0.25), functional travel
     toward half its range (0.25); minus up to 1 for hand-object penetration beyond 5 mm at any
-    time (full at 15 mm: a part squeezed through a finger 'holds' in MuJoCo)."""
+    time (full at 15 mm: a part squeezed through a finger 'holds' in MuJoCo), and the same for
+    hand-table penetration (a rigid hand base goes through the table top)."""
     checks = verdict["checks"]
     score = float(verdict["success"]) + 0.5 * float(checks["held_2s"])
     score += 0.25 * float(np.clip(verdict["rise_m"] / 0.10, 0.0, 1.0))
@@ -251,7 +252,8 @@ def trial_score(verdict: dict) -> float:
         score += 0.25 * float(np.mean(list(gravity.values())))
     if "functional_travel_fraction" in checks:
         score += 0.25 * float(np.clip(checks["functional_travel_fraction"] / 0.5, 0.0, 1.0))
-    score -= float(np.clip((verdict["penetration_peak_m"] - 0.005) / 0.010, 0.0, 1.0))
+    for depth in (verdict["penetration_peak_m"], verdict["table_penetration_peak_m"]):
+        score -= float(np.clip((depth - 0.005) / 0.010, 0.0, 1.0))
     return score
 
 

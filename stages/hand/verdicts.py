@@ -9,6 +9,7 @@ press/click: the functional joint travelled >= 50 % of its range beyond its rest
        the object stays on the table within 1 cm of where the coarse grasp left it instead.
 open:  the cap or valve joint turned >= 30 deg by the twist (from its start, in the twist's
        direction, and stayed turned); no lift needed.
+Every kind: the hand never went more than 1 cm into the table (table_clear).
 Also: penetration depth (deepest hand-object contact, m), slip (object drift in the hand
 during the hold, m) and hold tilt (deg: how far the object's initially vertical direction
 leans while held; a bottle tipped into the palm passes the hold and shows here).
@@ -20,7 +21,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from stages.hand.model import SimScene, body_pose
+from stages.hand.model import SimScene, body_pose, step_scene
 from stages.hand.phases import PHASES, Rollout
 
 
@@ -39,6 +40,10 @@ class VerdictParams:
     """Minimum functional-joint travel as a fraction of its range (press/click)."""
     open_min_deg: float = 30.0
     """Minimum cap/valve rotation (deg)."""
+    max_table_penetration_m: float | None = 0.01
+    """Deepest hand-table penetration allowed at any time (m); None: not judged. A rigid
+    (mocap) hand base driven below the table top goes through it (the mouse click's library
+    placement reached 32 mm): a success that needs that is no success on a real table."""
     gravity_steps: int = 100
     """Steps per gravity direction (DexGraspNet uses 100)."""
     gravity_tolerance_m: float = 0.02
@@ -76,7 +81,7 @@ def gravity_test(scene: SimScene, target: str, params: VerdictParams) -> dict[st
         mujoco.mj_forward(m, d)
         m.opt.gravity[:] = hand_rot @ (rot @ g_hand)
         for _ in range(params.gravity_steps):
-            mujoco.mj_step(m, d)
+            step_scene(scene)
         now = np.linalg.inv(body_pose(m, d, m.body("hand_base").id)) @ body_pose(m, d, body)
         result[name] = bool(np.linalg.norm(now[:3, 3] - start[:3, 3]) <= params.gravity_tolerance_m)
     m.opt.gravity[:] = gravity0
@@ -141,7 +146,10 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
         held = bool(lifted and drift <= params.hold_tolerance_m
                     and penetration_held <= params.hold_max_penetration_m)
     gravity_ok = bool(gravity) and all(gravity.values())
+    table_peak = float(arr["table_penetration_m"].max())
     checks = {"lifted": bool(lifted), "held_2s": held, "gravity_6dir": gravity_ok}
+    if params.max_table_penetration_m is not None:
+        checks["table_clear"] = bool(table_peak <= params.max_table_penetration_m)
     if in_place:
         checks["in_place"] = True
     q = arr["functional_q"]
@@ -174,6 +182,7 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
         success = checks["opened"]
     else:
         success = held and gravity_ok
+    success = bool(success and checks.get("table_clear", True))
     if gravity is not None:
         checks["gravity"] = gravity
     return {"success": bool(success), "kappa": kappa, "checks": checks,
@@ -182,4 +191,5 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
             # Deepest hand-object contact while statically held (BODex-style) and overall.
             "penetration_m": round(penetration_held, 4),
             "penetration_peak_m": round(float(arr["penetration_m"].max()), 4),
+            "table_penetration_peak_m": round(table_peak, 4),
             "functional_travel": round(travel, 5)}

@@ -77,3 +77,55 @@ def test_hand_compiles_and_steps_one_second_without_warnings():
     data = mujoco.MjData(model)
     _settle(model, data, [1.3, 0.3, 0.8, 0.8, 0.8, 0.8])
     assert all(w.number == 0 for w in data.warning)
+
+
+def _empty_scene(wrist=None) -> hm.SimScene:
+    return hm.build_scene([], add_object=lambda *a, **k: None, wrist=wrist)
+
+
+def _hand_table_depth(scene: hm.SimScene) -> float:
+    """Deepest hand-table contact now (m)."""
+    d = scene.data
+    return max([-d.contact[i].dist for i in range(d.ncon)
+                if scene.table_geom_id in (d.contact[i].geom1, d.contact[i].geom2)], default=0.0)
+
+
+def test_a_compliant_wrist_yields_like_a_spring_and_returns():
+    scene = _empty_scene(hm.WristImpedance())
+    pose = np.eye(4)
+    pose[:3, 3] = [0.0, 0.0, 0.4]
+    hm.set_hand_pose(scene, pose, teleport=True)
+    base, palm = scene.model.body("hand_base").id, scene.model.body("r_palm").id
+    for _ in range(250):
+        hm.step_scene(scene)
+    assert np.linalg.norm(scene.data.xpos[base] - pose[:3, 3]) < 2e-4  # gravity compensated
+    scene.data.xfrc_applied[palm, :3] = [10.0, 0.0, 0.0]
+    for _ in range(500):
+        hm.step_scene(scene)
+    assert 0.004 < scene.data.xpos[base][0] - 0.0 < 0.006  # 10 N / 2000 N/m = 5 mm
+    scene.data.xfrc_applied[palm, :3] = 0.0
+    for _ in range(500):
+        hm.step_scene(scene)
+    assert np.linalg.norm(scene.data.xpos[base] - pose[:3, 3]) < 5e-4
+    assert all(w.number == 0 for w in scene.data.warning)
+
+
+def test_a_rigid_hand_base_goes_through_the_table_and_a_compliant_one_rests_on_it():
+    # fingers down (along the hand base's -z), the flange 8 cm above the table: the
+    # stretched fingers would reach several centimetres below its top
+    pose = np.eye(4)
+    pose[:3, 3] = [0.0, 0.0, 0.08]
+    depth = {}
+    for name, wrist in (("rigid", None), ("compliant", hm.WristImpedance())):
+        scene = _empty_scene(wrist)
+        high = pose.copy()
+        high[2, 3] += 0.1
+        hm.set_hand_pose(scene, high, teleport=True)
+        for k in range(600):  # lower it onto the table over 0.6 s, then press there
+            lowered = pose.copy()
+            lowered[2, 3] += 0.1 * max(0.0, 1.0 - k / 300)
+            hm.set_hand_pose(scene, lowered)
+            hm.step_scene(scene)
+        depth[name] = _hand_table_depth(scene)
+    assert depth["rigid"] > 0.015
+    assert depth["compliant"] < 0.006

@@ -1,5 +1,5 @@
 """Verdict rules on hand-made rollouts: the open turn, the hold's penetration bound, the
-in-place click."""
+in-place click, the table's."""
 import numpy as np
 
 from stages.hand.phases import PHASES, Rollout
@@ -9,11 +9,13 @@ CAP_RANGE = (-2 * np.pi, 2 * np.pi)
 
 
 def _rollout(turn_by_phase: dict[str, float], rise_m: float = 0.0,
-             penetration_m: float = 0.0, push_m: float = 0.0) -> Rollout:
+             penetration_m: float = 0.0, push_m: float = 0.0,
+             table_penetration_m: float = 0.0) -> Rollout:
     """Ten samples per phase; the cap angle moves linearly by turn_by_phase[phase] (rad) in
     that phase; hand and object rise together by rise_m in the lift and stay put in the
     hand; the hand sinks penetration_m into the object from the coarse grasp on; the object
-    (not the hand) slides push_m along x in the functional phase."""
+    (not the hand) slides push_m along x in the functional phase; the hand is
+    table_penetration_m into the table in the coarse grasp."""
     r = Rollout()
     q = 0.0
     for index, name in enumerate(PHASES):
@@ -34,6 +36,8 @@ def _rollout(turn_by_phase: dict[str, float], rise_m: float = 0.0,
             r.contact_force.append(np.zeros(6))
             r.penetration_m.append(penetration_m if index >= PHASES.index("coarse grasp")
                                    else 0.0)
+            r.table_penetration_m.append(table_penetration_m
+                                         if index == PHASES.index("coarse grasp") else 0.0)
         r.phase_end_index[name] = len(r.phase) - 1
     return r
 
@@ -86,6 +90,22 @@ def test_an_in_place_click_needs_the_button_down_and_the_tool_left_where_it_lay(
     # a lifting click (not in place) of the same rollout fails: the tool never rose
     lifted = judge(_rollout({"functional": 0.003}), "click", BUTTON_RANGE, None)
     assert not lifted["success"]
+
+
+def test_a_grasp_that_goes_through_the_table_fails_every_kind():
+    gravity = {"identity": True}
+    hold = judge(_rollout({}, rise_m=0.15), "hold", None, gravity)
+    through = judge(_rollout({}, rise_m=0.15, table_penetration_m=0.02), "hold", None, gravity)
+    assert hold["success"] and hold["checks"]["table_clear"]
+    assert through["checks"]["held_2s"] and not through["checks"]["table_clear"]
+    assert not through["success"] and through["table_penetration_peak_m"] == 0.02
+    # a few millimetres of soft contact against the table are no fault
+    assert judge(_rollout({}, rise_m=0.15, table_penetration_m=0.004), "hold", None,
+                 gravity)["success"]
+    assert not _click(turn_by_phase={"functional": 0.003}, table_penetration_m=0.03)["success"]
+    opened = judge(_rollout({"functional": np.radians(45)}, table_penetration_m=0.02), "open",
+                   CAP_RANGE, None, open_direction=+1.0)
+    assert opened["checks"]["opened"] and not opened["success"]
 
 
 def _turned_in_hold(rotation: np.ndarray) -> Rollout:
