@@ -65,6 +65,11 @@ class FrameParams:
     Gaussian within half the neighbourhood of the vertical line through the queried p1 at this
     percentile of height; 100: the highest one, which a single stray Gaussian decides (the
     umbrella scene's hammer: 1 cm above its handle's top, an LSR miss)."""
+    lying_handle_from_above: bool = True
+    """Hold of a handle lying on the table (axis within 30 deg of horizontal): p1 moves to the
+    middle of the part and onto its top, so the radial z points down and the hand comes from
+    above (the table scoop); False: radial at the queried p1, which from the handle's side
+    sends the hand along the table top (the clutter's pliers: p3 1 cm under it)."""
     press_face_fraction: float = 0.35
     """Press of a handle: p1 moves to the centroid of this fraction of the part's Gaussians
     furthest along z (the trigger face the finger pulls back), then along x onto the plane

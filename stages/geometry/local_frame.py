@@ -106,6 +106,11 @@ class FrameFitParams:
         the ridge points within half the neighbourhood of it along the rod (_top_above);
         100: the highest point, which one stray Gaussian above the part decides (the umbrella
         scene's hammer: 1 cm above its handle's top).
+    lying_handle_from_above: hold of a handle lying on the table (its fitted axis within
+        LYING_HANDLE_DEG of horizontal): p1 moves to the middle of the part's extent and onto
+        its top as for a lying rod, so that the radial z points down and the hand comes from
+        above (the table scoop); False: radial at the queried p1, which from a handle's side
+        sends the hand along the table top (the clutter's pliers: p3 1 cm under it).
     """
 
     neighbourhood_m: float = 0.04
@@ -122,6 +127,7 @@ class FrameFitParams:
     press_face_fraction: float = 0.35
     upright_rod_deg: float = 20.0
     top_percentile: float = 95.0
+    lying_handle_from_above: bool = True
 
 
 PRESS_MAX_SIDE_SHIFT_M = 0.015
@@ -167,8 +173,8 @@ class LocalFrame:
     z_rule, y_rule: the rule names of FRAME_RULES that produced it.
     p1: [3] metres, the keypoint the frame is anchored at: the given p1, except for a
         top-down (gravity) approach, where it is the rod's top at the middle of the part,
-        a hold from behind (the part's back) and a press (the part's front face, on the
-        tool's mid-plane).
+        the hold of a lying handle (the same), a hold from behind (the part's back) and a
+        press (the part's front face, on the tool's mid-plane).
     notes: what each fit found (axis vectors, radii, inlier counts), for logs and pictures.
     """
 
@@ -220,6 +226,8 @@ def _neighbourhood(points: np.ndarray, p1: np.ndarray, radius_m: float,
     return points[np.asarray(index)]
 
 
+LYING_HANDLE_DEG = 30.0
+"""A handle whose axis is within this many degrees of horizontal lies on the table."""
 STANDING_ROD_COS = math.cos(math.radians(45.0))
 """A rod whose axis is within 45 degrees of the table normal is standing: hold/rod then uses
 the radial rule (z horizontal into the rod) instead of gravity, which would be parallel to y."""
@@ -508,6 +516,13 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
         if (kappa == "hold" and params.hold_from_behind and abs(axis @ up) > STANDING_ROD_COS):
             p1, notes["behind_rule"] = _behind(part_points, object_points, p1, axis, centre,
                                                up, params.neighbourhood_m / 2)
+        lying = abs(axis @ up) < math.sin(math.radians(LYING_HANDLE_DEG))
+        if kappa == "hold" and params.lying_handle_from_above and lying:
+            low, high = np.percentile(part_points @ axis, [5, 95])
+            p1 = p1 + (0.5 * (low + high) - p1 @ axis) * axis
+            p1 = _top_above(part_points, p1, up, axis, params.neighbourhood_m / 2,
+                            params.top_percentile)
+            notes.update(lying_handle=True)
         radial = _project_out(p1 - centre, axis)
         if np.linalg.norm(radial) < 0.3 * radius:              # p1 on the axis: from above
             z = unit(_project_out(-up, axis))

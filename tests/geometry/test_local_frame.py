@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from stages.geometry import synthetic
-from stages.geometry.local_frame import FRAME_RULES, local_frame, normal_frame
+from stages.geometry.local_frame import FRAME_RULES, FrameFitParams, local_frame, normal_frame
 
 
 def _deg(a, b):
@@ -11,9 +11,9 @@ def _deg(a, b):
     return np.degrees(np.arccos(np.clip(a @ b / np.linalg.norm(a) / np.linalg.norm(b), -1, 1)))
 
 
-def _frame(kappa, tau, tool, p1=None):
+def _frame(kappa, tau, tool, p1=None, params=FrameFitParams()):
     return local_frame(kappa, tau, tool["points"], tool["points"][tool["part"]],
-                       tool["p1"] if p1 is None else p1).world_from_local
+                       tool["p1"] if p1 is None else p1, params=params).world_from_local
 
 
 def _assert_rotation(rot):
@@ -76,11 +76,17 @@ def test_hold_handle_z_radial_on_top_and_on_the_side():
     _assert_rotation(rot)
     assert _deg(rot[:, 2], DOWN) < 5
     assert _deg(rot[:, 1], tool["handle_axis"]) < 3
-    # p1 on the side of the handle: z points horizontally into the handle
+    # p1 on the side of the handle: the published rule points z horizontally into it ...
     side = np.cross(np.array([0, 0, 1.0]), tool["handle_axis"])
     p1_side = tool["handle_centre"] - 0.03 * tool["handle_axis"] + tool["radius_m"] * side
-    rot = _frame("hold", "handle", tool, p1=p1_side)
+    published = FrameFitParams(lying_handle_from_above=False)
+    rot = _frame("hold", "handle", tool, p1=p1_side, params=published)
     assert _deg(rot[:, 2], -side) < 5
+    # ... which for a handle lying on the table sends the hand along the table top; by
+    # default p1 moves onto the handle's top and the hand comes from above
+    fitted = local_frame("hold", "handle", tool["points"], tool["points"][tool["part"]], p1_side)
+    assert _deg(fitted.world_from_local[:, 2], DOWN) < 5
+    assert fitted.p1[2] > p1_side[2] + 0.5 * tool["radius_m"]
 
 
 def test_hold_standing_rod_keeps_the_hand_upright():
@@ -242,8 +248,12 @@ def test_top_down_rows_move_p1_to_the_top_of_the_rod():
     along = tool["points"][tool["part"]] @ tool["handle_axis"]   # the handle's middle,
     middle = 0.5 * sum(np.percentile(along, [5, 95]))            # not 3 cm along at p1_side
     assert abs(fitted.p1 @ tool["handle_axis"] - middle) < 0.005
-    other = local_frame("hold", "handle", tool["points"], tool["points"][tool["part"]], p1_side)
-    np.testing.assert_array_equal(other.p1, p1_side)
+    # a lying handle is taken at the same top; the published radial rule keeps p1
+    handle = local_frame("hold", "handle", tool["points"], tool["points"][tool["part"]], p1_side)
+    np.testing.assert_allclose(handle.p1, fitted.p1, atol=0.003)
+    kept = local_frame("hold", "handle", tool["points"], tool["points"][tool["part"]], p1_side,
+                       params=FrameFitParams(lying_handle_from_above=False))
+    np.testing.assert_array_equal(kept.p1, p1_side)
 
 
 def test_hold_standing_grip_is_taken_from_behind_the_tools_bulk():
