@@ -168,7 +168,7 @@ sim:  # read by stage `sim` (stages.sim)
   mount: floating  # floating: mocap hand base; franka: the same path, and a Panda (Pinocchio IK) with the hand on its flange must reach each of its waypoints (a check of the verdict).
   franka_base_xyz_m: [-0.55, 0.0, 0.0]  # mount=franka: the Panda's base in the table frame, metres.
   franka_base_yaw_rad: 0.0  # mount=franka: the Panda base's yaw about table z, radians.
-  wrist: rigid  # rigid: the hand base follows its path exactly (a mocap body; a path below the table top goes through it, which the verdict's table check fails); impedance: an arm's Cartesian impedance (2000 N/m, 20 N m/rad, stages.hand.model.WristImpedance) pulls it along, and contacts push it off (the library's placements were found rigid: docs/results/sim.md).
+  wrist: library  # rigid: the hand base follows its path exactly (a mocap body; a path below the table top goes through it, which the verdict's table check fails); impedance: an arm's Cartesian impedance (2000 N/m, 20 N m/rad, stages.hand.model.WristImpedance) pulls it along, and contacts push it off; library: each grasp with the mount its library placement works with (data/grasps/library.yaml `wrist`; docs/results/sim.md, session 30).
   seed: 0  # Seed of anything random in the execution (the rollout itself is deterministic).
   timestep: 0.002  # MuJoCo timestep, seconds (contacts are tuned for 2 ms).
   friction: 0.75  # Sliding friction of hand, table and object geoms: the middle of the FSR trials' U(0.5, 1.0). At 0.85 and above the upright drill, held at the nominal pose with the ideal press grasp, slides out of the hand in the lift (docs/results/sim.md).

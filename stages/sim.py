@@ -23,11 +23,12 @@ class SimParams:
     """mount=franka: the Panda's base in the table frame, metres."""
     franka_base_yaw_rad: float = 0.0
     """mount=franka: the Panda base's yaw about table z, radians."""
-    wrist: Literal["rigid", "impedance"] = "rigid"
+    wrist: Literal["library", "rigid", "impedance"] = "library"
     """rigid: the hand base follows its path exactly (a mocap body; a path below the table top
     goes through it, which the verdict's table check fails); impedance: an arm's Cartesian
     impedance (2000 N/m, 20 N m/rad, stages.hand.model.WristImpedance) pulls it along, and
-    contacts push it off (the library's placements were found rigid: docs/results/sim.md)."""
+    contacts push it off; library: each grasp with the mount its library placement works with
+    (data/grasps/library.yaml `wrist`; docs/results/sim.md, session 30)."""
     seed: int = 0
     """Seed of anything random in the execution (the rollout itself is deterministic)."""
     timestep: float = 0.002
@@ -53,7 +54,6 @@ class SimParams:
 def sim(capture: Artifact, klp: Artifact, grasp: Artifact, params: SimParams) -> Output:
     from stages.hand.execute import SimExecParams, execute_grasp
     from stages.hand.phases import PhaseTiming
-    from stages.hand.model import WristImpedance
 
     objects = capture.record.get("objects") or []
     if not objects:
@@ -79,7 +79,7 @@ def sim(capture: Artifact, klp: Artifact, grasp: Artifact, params: SimParams) ->
         gravity_test=params.gravity_test, timestep=params.timestep,
         franka_base_xyz_m=tuple(params.franka_base_xyz_m),
         franka_base_yaw_rad=params.franka_base_yaw_rad,
-        wrist=WristImpedance() if params.wrist == "impedance" else None,
+        wrist=params.wrist,
         timing=replace(PhaseTiming(), hold_s=params.hold_s, lift_m=params.lift_m,
                        pregrasp_offset_m=params.pregrasp_offset_m))
     scene = [{"name": o["name"], "prefix": o.get("prefix"), "scale": o.get("scale"),
@@ -87,7 +87,7 @@ def sim(capture: Artifact, klp: Artifact, grasp: Artifact, params: SimParams) ->
              for o in objects]
     result = execute_grasp(scene, tool, request, exec_params)
     record = {**result.verdict, "tool": tool, "grasp_type": request["grasp_type"],
-              "mount": params.mount, "wrist": params.wrist,
+              "mount": params.mount,
               "world_from_hand_base": result.world_from_hand_base.tolist()}
     files = {"phases.png": result.strip_png} if result.strip_png else {}
     return Output(record=record, files=files, logs={"rollout.mcap": result.channels})

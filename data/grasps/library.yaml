@@ -15,6 +15,11 @@
 #   press:       the functional finger's motion: actuator and the target it is driven to under
 #                its force limit (it stalls where the part bottoms out); twist for open
 #   part_targets: optional J for one functional part (g_a) calibrated with its own placement
+#   wrist:       how the hand base is mounted when this grasp executes (sim.wrist: library):
+#                rigid (a mocap body, the default) or impedance (an arm's Cartesian
+#                impedance, stages.hand.model.WristImpedance); part_wrist: the same per
+#                functional part. Chosen on the library cases (docs/results/sim.md, session 30):
+#                a placement keeps the mount it works with.
 #   thumb_yaw is a discrete choice (opposed 1.3 or lateral 0.3) and is stored with the template.
 # Force profiles (fingertip N per actuator; 10 N is the real hand's limit) are applied as
 # actuator torque limits, torque = force x 0.1 m (stages/hand/model.py).
@@ -38,6 +43,10 @@ grasp_types:
     targets: [1.30, 0.52, 0.66, 1.28, 1.07, 1.17]
     # the spray bottle's narrow neck: calibrated with its own placement (calibrate.py)
     part_targets: {spray_bottle_button: [1.30, 0.40, 0.85, 1.24, 1.07, 1.15]}
+    # drill press 0.75 -> 1.00 with the compliant wrist; the sprayer's placement pulls its
+    # trigger only rigid (0.40 -> 0.00)
+    wrist: impedance
+    part_wrist: {spray_bottle_button: rigid}
     tighten: []
     press: {actuator: index, target_rad: 1.34}
   grasptype_2:
@@ -91,6 +100,9 @@ grasp_types:
     # searched on trials with erred keypoints)
     part_targets: {drill_handle: [0.9752, 0.2348, 1.2455, 1.34, 0.7512, 1.3049],
                    spray_bottle_body: [0.9555, 0.3596, 1.1835, 1.1651, 0.9462, 1.34]}
+    # the compliant wrist lets the hand centre itself on a standing part: bottle 0.40 -> 0.70,
+    # drill 0.60 -> 0.90, spray bottle 0.65 -> 0.85
+    wrist: impedance
     tighten: [thumb_pitch, index, middle, ring, little]
     press: null
   grasptype_8:
@@ -137,6 +149,7 @@ grasp_types:
     # Found by a search on the bolted library valve (docs/results/sim.md): the fingers hook
     # the rim (1.29) with the thumb almost straight (0.07) and follow the wrist's 60 deg twist.
     targets: [1.30, 0.07, 1.29, 1.29, 1.29, 1.29]
+    wrist: impedance  # valve 0.75 -> 0.95
     tighten: []
     press: {actuator: wrist_twist, target_rad: 1.05}
   grasptype_13:
@@ -168,8 +181,11 @@ grasp_types:
 # force_n: fingertip force limits (N). Calibrated with stages.hand.lying_grid on the library
 # cases of stages.hand.fsr_cases (docs/results/sim.md, session 21): one posture for the
 # flashlight, hammer and umbrella; parts: optional postures per functional part (g_a).
+# wrist: the scoops' mount (rigid: the table pushes a compliant hand off the path that puts
+# the thumb under the part; flashlight 0.75 -> 0.10).
 lying_scoop:
   max_approach_deg: 30.0
+  wrist: rigid
   default:
     tilt_deg: 5.0
     table_depth_m: -0.066

@@ -19,7 +19,7 @@ from typing import Literal
 
 import numpy as np
 
-from stages.hand.library import f2f
+from stages.hand.library import calibrated_wrist, f2f
 from stages.hand.model import AddObject, WristImpedance, build_scene
 from stages.hand.phases import GraspPlan, PhaseTiming, Rollout, run_phases
 from stages.hand.scoop import (ScoopPosture, is_lying_hold, scoop_hand_pose, scoop_posture,
@@ -62,10 +62,14 @@ class SimExecParams:
     """mount=franka: position of the Panda's base in the table frame (m)."""
     franka_base_yaw_rad: float = 0.0
     """mount=franka: yaw of the Panda's base about the table's z (rad)."""
-    wrist: WristImpedance | None = None
-    """None: the hand base follows its path rigidly (a mocap body). A WristImpedance: it is
-    pulled along the path by a Cartesian spring-damper (stages.hand.model.build_scene), as an
-    arm under Cartesian impedance control yields to the contacts of the closing fingers."""
+    wrist: Literal["library", "rigid", "impedance"] = "library"
+    """rigid: the hand base follows its path exactly (a mocap body). impedance: it is pulled
+    along the path by a Cartesian spring-damper (``impedance``; stages.hand.model.build_scene),
+    as an arm under Cartesian impedance control yields to the contacts of the closing fingers.
+    library: the mount the grasp library's placement for this grasp works with
+    (stages.hand.library.calibrated_wrist)."""
+    impedance: WristImpedance = WristImpedance()
+    """The spring-damper of the impedance mount."""
 
 
 @dataclass
@@ -188,8 +192,11 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
         F = np.asarray(grasp["F"], float)
     if grasp.get("preshape") is not None:  # a calibration probe's own pre-grasp posture
         preshape = np.asarray(grasp["preshape"], float)
+    mount = params.wrist if params.wrist != "library" else calibrated_wrist(
+        g_t, grasp.get("part"), scoop=posture is not None)
     scene = build_scene(scene_objects, friction=params.friction, add_object=add_object,
-                        timestep=params.timestep, wrist=params.wrist)
+                        timestep=params.timestep,
+                        wrist=params.impedance if mount == "impedance" else None)
     obj = scene.objects[target]
     part = grasp.get("part")
     functional_part = part if part in obj["joints"] else None
@@ -280,6 +287,7 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     channels = rollout_channels(rollout, target)
     seconds = time.perf_counter() - start
     verdict["sim_seconds"] = round(seconds, 3)
+    verdict["wrist"] = mount
     return ExecutionResult(verdict=verdict, rollout=rollout, channels=channels,
                            strip_png=strip, seconds=seconds, world_from_hand_base=hand_pose)
 

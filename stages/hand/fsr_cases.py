@@ -246,14 +246,17 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=20)
     ap.add_argument("--cases", default=",".join(f"{k}_{t}" for k, t in COMBINATIONS),
                     help=f"comma-separated, of {sorted(CASE_BUILDERS)}")
+    ap.add_argument("--wrist", choices=["library", "rigid", "impedance"], default="library",
+                    help="the hand base's mount (sim.wrist)")
+    ap.add_argument("--seed", type=int, default=0, help="trial seed")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    params = SimExecParams(render=False)
+    params = SimExecParams(render=False, wrist=args.wrist)
     out = {}
     for name in args.cases.split(","):
         objects, target, grasp, add = CASE_BUILDERS[name]()
-        res = evaluate_fsr(objects, target, grasp, trials=args.trials, seed=0, params=params,
-                           add_object=add)
+        res = evaluate_fsr(objects, target, grasp, trials=args.trials, seed=args.seed,
+                           params=params, add_object=add)
         out[name] = summarise(res, grasp)
         print(f"{name}: {out[name]}", file=sys.stderr, flush=True)
     if args.json:

@@ -18,6 +18,7 @@ from stages.hand.model import ACTUATOR_NAMES
 LIBRARY_YAML = Path(__file__).resolve().parents[2] / "data" / "grasps" / "library.yaml"
 GRASP_TYPES = tuple(f"grasptype_{k}" for k in range(1, 15))
 FORCES = ("strong", "medium", "weak", "none")
+WRIST_MOUNTS = ("rigid", "impedance")
 FINGERS = ("thumb", "index_finger", "middle_finger", "none")
 # Actuator limits (rad), the order of ACTUATOR_NAMES.
 CTRL_LOW = np.zeros(6)
@@ -46,9 +47,17 @@ def load_grasp_library() -> dict:
         for act in entry["tighten"]:
             if act not in ACTUATOR_NAMES:
                 raise ValueError(f"{LIBRARY_YAML}: {name}.tighten names unknown actuator {act!r}")
+        mounts = [(f"{name}.wrist", entry.get("wrist", "rigid"))]
+        mounts += [(f"{name}.part_wrist.{p}", m) for p, m in (entry.get("part_wrist") or {}).items()]
+        for key, mount in mounts:
+            if mount not in WRIST_MOUNTS:
+                raise ValueError(f"{LIBRARY_YAML}: {key} must be one of {WRIST_MOUNTS}, "
+                                 f"got {mount!r}")
         if entry["functional_finger"] not in FINGERS:
             raise ValueError(f"{LIBRARY_YAML}: {name}.functional_finger {entry['functional_finger']!r}"
                              f" not in {FINGERS}")
+    if lib["lying_scoop"].get("wrist", "rigid") not in WRIST_MOUNTS:
+        raise ValueError(f"{LIBRARY_YAML}: lying_scoop.wrist must be one of {WRIST_MOUNTS}")
     for force in FORCES:
         if force not in lib["force_profiles"]:
             raise ValueError(f"{LIBRARY_YAML}: force profile {force!r} is missing")
@@ -65,6 +74,17 @@ def force_limits(functional_finger: str, force: str) -> np.ndarray:
     for act in FINGER_ACTUATORS.get(functional_finger, ()):
         limits[ACTUATOR_NAMES.index(act)] = float(profile["functional"])
     return limits
+
+
+def calibrated_wrist(grasp_type: str, part: str | None = None, scoop: bool = False) -> str:
+    """The hand base's mount ("rigid" or "impedance") the library's placement for g_t (and
+    the functional part g_a, where it has its own) works with; a table scoop's is the
+    lying_scoop entry's."""
+    lib = load_grasp_library()
+    if scoop:
+        return lib["lying_scoop"].get("wrist", "rigid")
+    entry = lib["grasp_types"][grasp_type]
+    return (entry.get("part_wrist") or {}).get(part, entry.get("wrist", "rigid"))
 
 
 def f2f(grasp_type: str, force: str, functional_finger: str | None = None,

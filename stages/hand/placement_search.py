@@ -69,6 +69,8 @@ class SearchParams:
     """Largest change of each coarse-grasp target (rad)."""
     local_scale: float = 0.4
     """Ranges of the local candidates as a fraction of the random ones."""
+    wrist: str = "library"
+    """The hand base's mount in the trials (SimExecParams.wrist)."""
     search_joints: bool = True
     """Also vary J (False: J stays the start's)."""
     frame_turn_deg: float = 0.0
@@ -308,6 +310,7 @@ def search(case: Case, starts: list[Placement], params: SearchParams = SearchPar
 
     def score(placement: Placement) -> Placement:
         return evaluate_placement(case, placement, params.trials, params.trial_seed,
+                                  SimExecParams(render=False, wrist=params.wrist),
                                   frame_turn_deg=params.frame_turn_deg,
                                   frame_shift_m=params.frame_shift_m)
 
@@ -354,6 +357,8 @@ def main(argv: list[str] | None = None) -> None:
                     "this (deg)")
     ap.add_argument("--frame-shift-m", type=float, default=SearchParams.frame_shift_m,
                     help="... and p1 moved by up to this per axis (m)")
+    ap.add_argument("--wrist", choices=("library", "rigid", "impedance"),
+                    default=SearchParams.wrist, help="the hand base's mount in the trials")
     ap.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     args = ap.parse_args(argv)
     case = load_case(args.case)
@@ -370,7 +375,8 @@ def main(argv: list[str] | None = None) -> None:
     params = SearchParams(candidates=args.candidates, local=args.local, trials=args.trials,
                           seed=args.seed, trial_seed=args.trial_seed, shift_m=args.shift_m,
                           turn_deg=args.turn_deg, joint_rad=args.joint_rad,
-                          frame_turn_deg=args.frame_turn_deg, frame_shift_m=args.frame_shift_m)
+                          frame_turn_deg=args.frame_turn_deg, frame_shift_m=args.frame_shift_m,
+                          wrist=args.wrist)
     res = search(case, starts, params)
     print(f"{case.name}: start score {res.start.score:.3f} (fsr {res.start.fsr:.2f}) -> best "
           f"{res.best.score:.3f} (fsr {res.best.fsr:.2f}, held {res.best.hold_rate:.2f}) over "

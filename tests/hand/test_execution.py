@@ -50,10 +50,16 @@ def test_fixed_pose_grasp_lifts_holds_and_presses_the_drill(pressed):
     assert v["checks"]["functional_travel_fraction"] >= 0.5
 
 
-def test_a_wrong_pose_fails():
-    # The same grasp 6 cm too high: the hand closes on the barrel's side and nothing is held.
-    v = execute_grasp(SCENE, "drill", _drill_grasp("press", shift_m=(0, 0, 0.06)), FAST).verdict
+@pytest.mark.parametrize("wrist", ["rigid", "impedance"])
+def test_a_wrong_pose_fails(wrist):
+    # The same grasp turned 180 deg about the vertical: the fingers close on the drill's front,
+    # away from the trigger, and nothing is held, however the hand base is mounted. (Raised
+    # 6 cm instead, it fails rigid, but the compliant hand slides down the barrel onto the
+    # trigger and succeeds: docs/results/sim.md, session 30.)
+    params = dataclasses.replace(FAST, wrist=wrist)
+    v = execute_grasp(SCENE, "drill", _drill_grasp("press", yaw_deg=180.0), params).verdict
     assert not v["success"] and not v["checks"]["held_2s"]
+    assert v["wrist"] == wrist
 
 
 def test_press_verdict_fires_only_when_the_trigger_moves(pressed):
