@@ -42,11 +42,11 @@ grasp_types:
     # library drill (stages/hand/calibrate.py)
     targets: [1.30, 0.52, 0.66, 1.28, 1.07, 1.17]
     # the spray bottle's narrow neck: calibrated with its own placement (calibrate.py)
-    part_targets: {spray_bottle_button: [1.30, 0.40, 0.85, 1.24, 1.07, 1.15]}
-    # drill press 0.75 -> 1.00 with the compliant wrist; the sprayer's placement pulls its
-    # trigger only rigid (0.40 -> 0.00)
+    # (session 30: searched with the compliant wrist)
+    part_targets: {spray_bottle_button: [1.30, 0.42, 1.1891, 0.9896, 1.34, 1.34]}
+    # drill press 0.75 -> 1.00 with the compliant wrist; the sprayer's placement searched
+    # with it: 0.40 (rigid) -> 1.00
     wrist: impedance
-    part_wrist: {spray_bottle_button: rigid}
     tighten: []
     press: {actuator: index, target_rad: 1.34}
   grasptype_2:

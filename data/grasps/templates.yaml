@@ -117,18 +117,18 @@ templates:
       calibrated_parts:
         spray_bottle_button:
           wrist_from_hand_base:
-          - - 0.104559
-            - 0.978952
-            - -0.175273
-            - -0.073914
-          - - 0.957551
-            - -0.051494
-            - 0.283625
-            - 0.068578
-          - - 0.26863
-            - -0.19749
-            - -0.942781
-            - 0.018264
+          - - 0.145709
+            - 0.967004
+            - -0.208981
+            - -0.052056
+          - - 0.962372
+            - -0.08957
+            - 0.256546
+            - 0.064454
+          - - 0.229363
+            - -0.238501
+            - -0.943669
+            - 0.025763
           - - 0.0
             - 0.0
             - 0.0
@@ -139,9 +139,11 @@ templates:
           - 0.957451
           source: 'library spray bottle (YCB 022_windex_bottle) upright at the origin,
             trigger anchor as p1 (combination_case(''press'', ''spray_bottle''));
-            random then local searches from the drill placement (wrist-frame shifts,
-            turns about p1, J): a second random search around it (100 candidates,
-            2 jittered trials each, then the best 7 on 8): 5/8 held it and pulled
+            session 30, with the compliant wrist (library wrist impedance): python
+            -m stages.hand.placement_search --case press_spray_bottle --wrist impedance
+            --candidates 40 --local 30 --trials 8 from the session-28 rigid placement
+            (0/8 pulled with the compliant wrist): 20/20 jittered trials (seed 0)
+            and 28/30 with erred keypoints (6 deg / 6 mm, seed 21) held it and pulled
             the trigger'
     middle_finger:
       L12: 0.03907

@@ -41,20 +41,22 @@ CALIBRATIONS = {
     },
     ("grasptype_1", "index_finger", "spray_bottle_button"): {
         "source": "library spray bottle (YCB 022_windex_bottle) upright at the origin, trigger "
-                  "anchor as p1 (combination_case('press', 'spray_bottle')); random then local "
-                  "searches from the drill placement (wrist-frame shifts, turns about p1, J): "
-                  "a second random search around it (100 candidates, 2 jittered trials each, then the "
-                  "best 7 on 8): 5/8 held it and pulled the trigger",
-        # Re-expressed in session 28 on the corrected forward axis (the head's, 16.8 deg from
-        # the object +y the placement was searched on); the hand's world pose and its approach
-        # (along object +y, the old frame's z) are unchanged.
+                  "anchor as p1 (combination_case('press', 'spray_bottle')); session 30, with the "
+                  "compliant wrist (library wrist impedance): python -m "
+                  "stages.hand.placement_search --case press_spray_bottle --wrist impedance "
+                  "--candidates 40 --local 30 --trials 8 from the session-28 rigid placement "
+                  "(0/8 pulled with the compliant wrist): 20/20 jittered trials (seed 0) and "
+                  "28/30 with erred keypoints (6 deg / 6 mm, seed 21) held it and pulled the "
+                  "trigger",
+        # The ideal keypoint and local frame are session 28's (the head's forward axis); the
+        # hand's approach (along object +y) is kept.
         "p1": [0.028377, 0.046353, 0.229147],
         "local_frame": [[-0.95745, 0.000347, 0.288597], [0.288597, -0.000105, 0.957451],
                         [0.000362, 1.0, 0.0]],
         "approach_world": [0.0, 1.0, 0.0],
-        "world_from_hand_base": [[0.99437, -0.105958, -0.000587, 0.061851],
-                                 [-0.019157, -0.174328, -0.984501, -0.080125],
-                                 [0.104212, 0.978971, -0.175376, 0.155208],
+        "world_from_hand_base": [[0.987668, -0.154254, -0.026782, 0.060075],
+                                 [-0.058149, -0.202604, -0.977533, -0.071757],
+                                 [0.14536, 0.967036, -0.209074, 0.177068],
                                  [0, 0, 0, 1]],
     },
     ("grasptype_12", "middle_finger"): {
