@@ -48,6 +48,7 @@ def test_fixed_pose_grasp_lifts_holds_and_presses_the_drill(pressed):
     assert v["rise_m"] >= 0.10 and v["hold_drift_m"] <= 0.01
     assert v["checks"]["pressed"] and v["success"]
     assert v["checks"]["functional_travel_fraction"] >= 0.5
+    assert v["wrist"] == "impedance"  # the library's mount for this placement
 
 
 @pytest.mark.parametrize("wrist", ["rigid", "impedance"])

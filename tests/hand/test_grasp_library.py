@@ -139,3 +139,24 @@ def test_a_re_expressed_calibration_keeps_the_approach_it_was_found_with():
     # with no approach_world the calibration leaves the approach at the wrist z
     plain = calibrate(*key[:2], {k: v for k, v in entry.items() if k != "approach_world"})
     assert "approach_wrist" not in plain
+
+
+def test_each_placement_names_the_wrist_mount_it_works_with(tmp_path, monkeypatch):
+    from stages.hand import library
+
+    assert library.calibrated_wrist("grasptype_7", "drill_handle") == "impedance"
+    assert library.calibrated_wrist("grasptype_10", "mouse_button") == "rigid"  # the default
+    assert library.calibrated_wrist("grasptype_7", scoop=True) == "rigid"  # lying_scoop's
+    text = library.LIBRARY_YAML.read_text().replace("wrist: impedance  # valve",
+                                                    "wrist: springy  # valve")
+    assert "springy" in text
+    bad = tmp_path / "library.yaml"
+    bad.write_text(text)
+    monkeypatch.setattr(library, "LIBRARY_YAML", bad)
+    library.load_grasp_library.cache_clear()
+    try:
+        with pytest.raises(ValueError, match="grasptype_12.wrist"):
+            library.load_grasp_library()
+    finally:
+        monkeypatch.undo()
+        library.load_grasp_library.cache_clear()
