@@ -96,9 +96,9 @@ grasp_types:
     preshape: [1.30, 0.00, 0.00, 0.00, 0.00, 0.00]
     # calibrated with the placement on the library bottle (stages/hand/calibrate.py)
     targets: [1.0063, 0.0492, 0.8634, 1.3062, 1.2244, 1.3398]
-    # the drill's raked grip: calibrated with its own placement (calibrate.py; session 12:
-    # searched on trials with erred keypoints)
-    part_targets: {drill_handle: [0.9752, 0.2348, 1.2455, 1.34, 0.7512, 1.3049],
+    # the drill's raked grip: calibrated with its own placement (calibrate.py; session 30:
+    # searched with the compliant wrist on trials with erred keypoints)
+    part_targets: {drill_handle: [0.9394, 0.5076, 1.2454, 1.2951, 0.8233, 1.34],
                    spray_bottle_body: [0.9555, 0.3596, 1.1835, 1.1651, 0.9462, 1.34]}
     # the compliant wrist lets the hand centre itself on a standing part: bottle 0.40 -> 0.70,
     # drill 0.60 -> 0.90, spray bottle 0.65 -> 0.85

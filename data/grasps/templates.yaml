@@ -1299,34 +1299,30 @@ templates:
       calibrated_parts:
         drill_handle:
           wrist_from_hand_base:
-          - - 0.002047
-            - 0.994949
-            - 0.100367
-            - 0.025568
-          - - -0.098995
-            - 0.100075
-            - -0.990043
-            - -0.119162
-          - - -0.995083
-            - -0.00791
-            - 0.098699
-            - 0.110712
+          - - 0.232923
+            - 0.968509
+            - 0.087974
+            - 0.033366
+          - - -0.032088
+            - 0.098066
+            - -0.994663
+            - -0.130963
+          - - -0.971963
+            - 0.228856
+            - 0.053919
+            - 0.126477
           - - 0.0
             - 0.0
             - 0.0
             - 1.0
           source: 'library drill upright at the origin, ideal hold keypoint on the
-            grip''s back (combination_case(''hold'', ''drill'')). Sessions 11-12''s
-            placement (power seeds, random and local rounds, then a search on erred
-            keypoints: 31/50 ideal, 32/50 erred) put the little finger 19 mm into
-            the table, which a rigid hand base goes through: 0/20 once the verdict
-            fails that. Session 29, stages.hand.placement_search from it raised by
-            10 mm (2/12): --candidates 40 --local 40 --trials 10 --trial-seed 5 --shift-m
-            0.012 --turn-deg 10 --joint-rad 0.2, then from its best on erred keypoints
-            --candidates 30 --local 30 --trials 12 --trial-seed 9 --shift-m 0.01 --turn-deg
-            8 --joint-rad 0.2 --frame-turn-deg 6 --frame-shift-m 0.006: on fresh trials
-            13/20 ideal (seed 0) and 14/30 erred by up to 6 deg / 6 mm (seed 21),
-            the hand clear of the table'
+            grip''s back (combination_case(''hold'', ''drill'')). Session 29''s rigid
+            placement (13/20 ideal, 14/30 erred by 6 deg / 6 mm; clear of the table)
+            holds 17/20 ideal and 21/30 erred with the compliant wrist. Session 30,
+            with it (library wrist impedance): python -m stages.hand.placement_search
+            --case hold_drill --wrist impedance --candidates 40 --local 30 --trials
+            8 --frame-turn-deg 6 --frame-shift-m 0.006: on fresh trials 20/20 ideal
+            (seed 0) and 26/30 erred by up to 6 deg / 6 mm (seed 21)'
         spray_bottle_body:
           wrist_from_hand_base:
           - - -0.107023

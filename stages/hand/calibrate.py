@@ -131,26 +131,22 @@ CALIBRATIONS = {
                                  [0, 0, 0, 1]],
     },
     ("grasptype_7", "none", "drill_handle"): {
-        "source": "library drill upright at the origin, ideal hold keypoint on the grip's back "
-                  "(combination_case('hold', 'drill')). Sessions 11-12's placement (power seeds, "
-                  "random and local rounds, then a search on erred keypoints: 31/50 ideal, "
-                  "32/50 erred) put the little finger 19 mm into the table, which a rigid hand "
-                  "base goes through: 0/20 once the verdict fails that. Session 29, "
-                  "stages.hand.placement_search from it raised by 10 mm (2/12): --candidates "
-                  "40 --local 40 --trials 10 --trial-seed 5 --shift-m 0.012 --turn-deg 10 "
-                  "--joint-rad 0.2, then from its best on erred keypoints --candidates 30 "
-                  "--local 30 --trials 12 --trial-seed 9 --shift-m 0.01 --turn-deg 8 "
-                  "--joint-rad 0.2 --frame-turn-deg 6 --frame-shift-m 0.006: on fresh trials "
-                  "13/20 ideal (seed 0) and 14/30 erred by up to 6 deg / 6 mm (seed 21), the "
-                  "hand clear of the table",
+        "source": "library drill upright at the origin, ideal hold keypoint on the grip's "
+                  "back (combination_case('hold', 'drill')). Session 29's rigid placement "
+                  "(13/20 ideal, 14/30 erred by 6 deg / 6 mm; clear of the table) holds "
+                  "17/20 ideal and 21/30 erred with the compliant wrist. Session 30, with "
+                  "it (library wrist impedance): python -m stages.hand.placement_search "
+                  "--case hold_drill --wrist impedance --candidates 40 --local 30 "
+                  "--trials 8 --frame-turn-deg 6 --frame-shift-m 0.006: on fresh trials "
+                  "20/20 ideal (seed 0) and 26/30 erred by up to 6 deg / 6 mm (seed 21)",
         "p1": [0.019553, -0.023679, 0.064394],
         # Hold x standing handle (raked 17 deg): z = the drill's forward axis made orthogonal
         # to the handle axis, y = the handle axis (up).
         "local_frame": [[0.0, 0.289382, -0.957214], [-0.999457, 0.031555, 0.00954],
                         [0.032965, 0.956693, 0.289225]],
-        "world_from_hand_base": [[0.953099, 0.295492, -0.065432, 0.027094],
-                                 [-0.10837, 0.131341, -0.985396, -0.141971],
-                                 [-0.282581, 0.946274, 0.157204, 0.09274],
+        "world_from_hand_base": [[0.99778, 0.061205, -0.026154, 0.01426],
+                                 [-0.033993, 0.130757, -0.990832, -0.153369],
+                                 [-0.057222, 0.989524, 0.132548, 0.105149],
                                  [0, 0, 0, 1]],
     },
 }
