@@ -94,8 +94,9 @@ grasp_types:
     tool_use: false
     functional_finger: none
     preshape: [1.30, 0.00, 0.00, 0.00, 0.00, 0.00]
-    # calibrated with the placement on the library bottle (stages/hand/calibrate.py)
-    targets: [1.0063, 0.0492, 0.8634, 1.3062, 1.2244, 1.3398]
+    # calibrated with the placement on the library bottle (stages/hand/calibrate.py;
+    # session 30: searched with the compliant wrist)
+    targets: [1.1470, 0.1759, 1.1226, 1.0752, 1.3400, 1.3400]
     # the drill's raked grip: calibrated with its own placement (calibrate.py; session 30:
     # searched with the compliant wrist on trials with erred keypoints)
     part_targets: {drill_handle: [0.9394, 0.5076, 1.2454, 1.2951, 0.8233, 1.34],

@@ -93,21 +93,23 @@ CALIBRATIONS = {
                                  [0, 0, 0, 1]],
     },
     ("grasptype_7", "none"): {
-        "source": "library bottle upright at the origin, ideal hold keypoint (p1 on the body's "
-                  "side facing the approach, combination_case('hold', 'bottle')); "
-                  "stages.hand.placement_search: a power seed (--start power, 12 seeds) then "
-                  "random 100 x 1 trial (turns 20 deg, shifts 2 cm), then four local rounds "
-                  "(--candidates 60/40/40/30 --local 60/60/50/40, 3/4/8/10 jittered trials, "
-                  "trial seeds 1/1/3/4, turns 12/8/8/6 deg, shifts 15/10/12/8 mm, J "
-                  "+-0.3/0.2/0.25/0.15): 5/10 held and kept under six gravity directions in "
-                  "the last round; palm on the side, index-little line along the bottle's "
-                  "axis, fingers wrapped around it",
+        "source": "library bottle upright at the origin, ideal hold keypoint (p1 on the "
+                  "body's side facing the approach, combination_case('hold', 'bottle')). "
+                  "Sessions 4-5's rigid placement (power seed, random then four local "
+                  "rounds of stages.hand.placement_search; palm on the side, index-little "
+                  "line along the bottle's axis, fingers wrapped around it) holds 13/20 "
+                  "ideal and 22/30 erred by 6 deg / 6 mm with the compliant wrist. "
+                  "Session 30, with it (library wrist impedance): python -m "
+                  "stages.hand.placement_search --case hold_bottle --wrist impedance "
+                  "--candidates 40 --local 30 --trials 8 --frame-turn-deg 6 "
+                  "--frame-shift-m 0.006: on fresh trials 19/20 ideal (seed 0) and 29/30 "
+                  "erred (seed 21)",
         "p1": [-0.064477, 0.009421, 0.100722],
         # Hold x standing body: z = world +x (toward the tool), y = the tool's axis (up).
         "local_frame": [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
-        "world_from_hand_base": [[-0.996888, -0.060778, 0.050207, -0.070321],
-                                 [0.055158, -0.082728, 0.995044, 0.138152],
-                                 [-0.056324, 0.994717, 0.085824, 0.066818],
+        "world_from_hand_base": [[-0.996575, -0.063259, -0.053258, -0.07282],
+                                 [-0.049694, -0.056642, 0.997157, 0.13731],
+                                 [-0.066097, 0.996388, 0.053305, 0.080496],
                                  [0, 0, 0, 1]],
     },
     ("grasptype_7", "none", "spray_bottle_body"): {

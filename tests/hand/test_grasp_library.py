@@ -26,7 +26,11 @@ def test_tool_use_grasps_do_not_tighten_and_have_a_press_motion():
         assert plan["tool_use"] and not np.any(plan["tighten_delta"])
         assert np.any(~np.isnan(plan["press_targets"]))
     _, _, plan = f2f("grasptype_7", "strong")
-    assert not plan["tool_use"] and np.all(plan["tighten_delta"][2:] > 0)
+    # a hold tightens every finger that is not at its limit already
+    fingers = slice(2, 6)
+    at_limit = plan["targets"][fingers] >= CTRL_HIGH[fingers] - 1e-9
+    assert not plan["tool_use"] and np.any(plan["tighten_delta"][fingers] > 0)
+    assert np.all((plan["tighten_delta"][fingers] > 0) | at_limit)
     _, _, plan = f2f("grasptype_12", "medium")
     assert plan["twist_rad"] > 0
 
