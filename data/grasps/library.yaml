@@ -147,9 +147,10 @@ grasp_types:
     tool_use: true
     functional_finger: middle_finger
     preshape: [1.30, 0.00, 0.20, 0.20, 0.20, 0.20]
-    # Found by a search on the bolted library valve (docs/results/sim.md): the fingers hook
-    # the rim (1.29) with the thumb almost straight (0.07) and follow the wrist's 60 deg twist.
-    targets: [1.30, 0.07, 1.29, 1.29, 1.29, 1.29]
+    # Found by a search on the bolted library valve (docs/results/sim.md; session 30: with
+    # the compliant wrist): the fingers hook the rim with the thumb nearly straight and
+    # follow the wrist's 60 deg twist.
+    targets: [1.30, 0.1819, 1.2711, 1.0201, 1.2452, 1.34]
     wrist: impedance  # valve 0.75 -> 0.95
     tighten: []
     press: {actuator: wrist_twist, target_rad: 1.05}

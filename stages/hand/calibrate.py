@@ -60,14 +60,21 @@ CALIBRATIONS = {
                                  [0, 0, 0, 1]],
     },
     ("grasptype_12", "middle_finger"): {
-        "source": "library valve (stages/scene/primitives.py) upright at the origin; wheel hub "
-                  "as p1; bolted; placement from a random then a local search: 7/8 trials jittered by +-5 mm, +-5 deg turned the wheel 55-73 deg with the wrist (60 deg)",
+        "source": "library valve (stages/scene/primitives.py) upright at the origin; "
+                  "wheel hub as p1; bolted. The first placement (a random then a local "
+                  "search, rigid: 7/8 jittered trials turned the wheel 55-73 deg with the "
+                  "wrist's 60 deg) turns it in 19/20 ideal and 21/30 erred trials (6 deg "
+                  "/ 6 mm) with the compliant wrist. Session 30, with it (library wrist "
+                  "impedance): python -m stages.hand.placement_search --case open_valve "
+                  "--wrist impedance --candidates 40 --local 30 --trials 8 "
+                  "--frame-turn-deg 6 --frame-shift-m 0.006: on fresh trials 20/20 ideal "
+                  "(seed 0) and 29/30 erred (seed 21)",
         "p1": [0.0, 0.0, 0.15],
         # Open x knob: z = rotation axis pointing into the object (down), y tangential.
         "local_frame": [[0, 1, 0], [1, 0, 0], [0, 0, -1]],
-        "world_from_hand_base": [[-0.187381, -0.982287, 0, 0.0251706],
-                                 [0.982287, -0.187381, 0, -0.0145411],
-                                 [0, 0, 1, 0.281],
+        "world_from_hand_base": [[-0.037191, -0.998833, 0.030816, 0.028719],
+                                 [0.992059, -0.040611, -0.11903, -0.014576],
+                                 [0.120143, 0.026144, 0.992412, 0.268804],
                                  [0, 0, 0, 1]],
     },
     ("grasptype_10", "index_finger", "mouse_button"): {

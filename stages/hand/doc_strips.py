@@ -8,6 +8,7 @@ docs/phases_drill.png        "Use the drill to make a hole": press_drill (graspt
 docs/phases_spray_bottle.png "Use the spray bottle to water the flowers": press_spray_bottle
                              (grasptype_1; watering means pulling the trigger)
 docs/phases_valve.png        "Turn the valve to open it": open_valve (grasptype_12), bolted
+docs/phases_bottle.png       "Open the bottle": open_bottle (grasptype_12), the cap unscrewed
 """
 from __future__ import annotations
 
@@ -22,7 +23,8 @@ FRICTION = 0.75
 STRIPS = (("phases_drill.png", "Use the drill to make a hole", "press", "drill"),
           ("phases_spray_bottle.png", "Use the spray bottle to water the flowers", "press",
            "spray_bottle"),
-          ("phases_valve.png", "Turn the valve to open it", "open", "valve"))
+          ("phases_valve.png", "Turn the valve to open it", "open", "valve"),
+          ("phases_bottle.png", "Open the bottle", "open", "bottle"))
 
 
 def save_strip(name: str, instruction: str, kappa: str, tool: str) -> dict:

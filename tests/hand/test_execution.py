@@ -154,10 +154,16 @@ def test_open_verdict_fires_only_when_the_valve_turns():
     turned = execute_grasp(objects, "valve", grasp, fast).verdict
     assert turned["checks"]["opened"] and turned["success"]
     assert np.degrees(turned["functional_travel"]) >= 30.0
-    # The same grip without the wrist twist (a hold) leaves the wheel where it was.
+    # The same grip without the wrist twist (a hold): the fingers closing on the rim turn the
+    # wheel too (about 30 deg with the compliant wrist), but from the start of the functional
+    # phase, where the open verdict counts, it stays under 30 deg, and judged as an open the
+    # rollout fails.
+    from stages.hand.verdicts import judge
+
     still = execute_grasp(objects, "valve", {**grasp, "kappa": "hold"}, fast)
-    q = still.rollout.as_arrays()["functional_q"]
-    assert np.degrees(np.abs(q - q[0]).max()) < 30.0
+    as_open = judge(still.rollout, "open", (-2 * np.pi, 2 * np.pi), None)  # a free wheel
+    assert np.degrees(as_open["functional_travel"]) < 30.0
+    assert not as_open["checks"]["opened"] and not as_open["success"]
 
 
 def test_execution_is_deterministic():
