@@ -70,6 +70,10 @@ class FrameParams:
     middle of the part and onto its top, so the radial z points down and the hand comes from
     above (the table scoop); False: radial at the queried p1, which from the handle's side
     sends the hand along the table top (the clutter's pliers: p3 1 cm under it)."""
+    click_centre: bool = True
+    """Click of a surface (a mouse button): p1 moves to the middle of the part's extent in the
+    frame's x-y plane and onto its surface there (FrameFitParams.click_centre; docs/results/
+    lsr.md, session 32); False: the queried p1."""
     press_face_fraction: float = 0.35
     """Press of a handle: p1 moves to the centroid of this fraction of the part's Gaussians
     furthest along z (the trigger face the finger pulls back), then along x onto the plane

@@ -111,6 +111,11 @@ class FrameFitParams:
         its top as for a lying rod, so that the radial z points down and the hand comes from
         above (the table scoop); False: radial at the queried p1, which from a handle's side
         sends the hand along the table top (the clutter's pliers: p3 1 cm under it).
+    click_centre: click of a surface (a mouse button): p1 moves to the middle of the part's
+        extent along the frame's x and y (5th-95th percentile) and onto the part's surface
+        there (_surface_centre), where the finger presses a button; the snapped centroid
+        follows the side the views saw best (the flashlight scene's mouse: 15 mm from the
+        button's middle, and the click missed in 10 of 10 trials); False: p1 as queried.
     """
 
     neighbourhood_m: float = 0.04
@@ -128,6 +133,7 @@ class FrameFitParams:
     upright_rod_deg: float = 20.0
     top_percentile: float = 95.0
     lying_handle_from_above: bool = True
+    click_centre: bool = True
 
 
 PRESS_MAX_SIDE_SHIFT_M = 0.015
@@ -331,6 +337,22 @@ def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, axis: np.ndar
     target = p1 + ridge * across
     target = target + (heights[order[rank]] - target @ up) * up
     return candidates[int(np.argmin(np.linalg.norm(candidates - target, axis=1)))].copy()
+
+
+def _surface_centre(points: np.ndarray, p1: np.ndarray, x: np.ndarray, y: np.ndarray,
+                    z: np.ndarray, radius_m: float) -> np.ndarray:
+    """The point of a surface part [N, 3] at the middle of its extent along x and y (5th-95th
+    percentile): of the points within radius_m of the line along z through that middle, the
+    one nearest their median depth along z (a few Gaussians float above a thin part; the
+    outermost would be one of them); p1 when none is near."""
+    in_plane = np.column_stack([points @ x, points @ y])
+    low, high = np.percentile(in_plane, [5, 95], axis=0)
+    middle = 0.5 * (low + high)
+    tube = points[np.linalg.norm(in_plane - middle, axis=1) <= radius_m]
+    if not len(tube):
+        return p1
+    target = middle[0] * x + middle[1] * y + float(np.median(tube @ z)) * z
+    return tube[int(np.argmin(np.linalg.norm(tube - target, axis=1)))].copy()
 
 
 def _section_widths(points: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, float]:
@@ -616,6 +638,9 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
     y = unit(y)
     x = np.cross(y, z)
     rot = np.column_stack([x, y, z])
+    if (kappa, tau) == ("click", "surface") and params.click_centre:
+        p1 = _surface_centre(part_points, p1, x, y, z, params.neighbourhood_m / 8)
+        notes.update(click_centre=p1.tolist())
     if z_rule == "forward_axis" and params.press_face_fraction > 0:
         p1 = _press_face(part_points, c_obj, x, z, params.press_face_fraction)
         notes.update(press_face=p1.tolist())

@@ -194,6 +194,28 @@ def test_click_surface_z_into_the_button_y_along_the_mouse():
     assert min(_deg(rot[:, 1], tool["long_axis"]), _deg(rot[:, 1], -tool["long_axis"])) < 5
 
 
+def test_click_surface_moves_p1_to_the_buttons_middle_not_where_the_views_saw_most():
+    tool = synthetic.mouse()
+    points, part = tool["points"], tool["part"]
+    axis = tool["long_axis"]
+    across = np.cross([0, 0, 1.0], axis)
+    rng = np.random.default_rng(3)
+    # the button's front-left corner seen densely, and three Gaussians floating 7 mm over it
+    corner = tool["p1"] + 0.012 * axis + 0.02 * across
+    dense = corner + rng.uniform(-0.004, 0.004, (600, 3)) * [1, 1, 0]
+    stray = corner + np.array([[0, 0, 0.007], [0.002, 0, 0.008], [0, 0.002, 0.007]])
+    points = np.vstack([points, dense, stray])
+    part_points = np.vstack([points[:len(part)][part], dense, stray])
+    p1_queried = part_points.mean(axis=0)          # the centroid, pulled to that corner
+    assert np.linalg.norm(p1_queried - tool["p1"]) > 0.008
+    moved = local_frame("click", "surface", points, part_points, p1_queried)
+    assert np.linalg.norm(moved.p1 - tool["p1"]) < 0.005
+    assert abs(moved.p1[2] - 0.04) < 0.002                 # on the top, not on a stray
+    kept = local_frame("click", "surface", points, part_points, p1_queried,
+                       params=FrameFitParams(click_centre=False))
+    np.testing.assert_array_equal(kept.p1, p1_queried)
+
+
 def test_click_rod_z_radial_into_the_body_y_along_it():
     tool = synthetic.flashlight()
     rot = _frame("click", "rod", tool)
