@@ -47,6 +47,10 @@ class SimParams:
     """Apply gravity from six directions after the hold (DexGraspNet protocol)."""
     render: bool = True
     """Render the six-phase strip phases.png."""
+    open_support: bool = True
+    """Open of a free tool (a bottle): the tool is held in place while the hand turns the
+    cap, as the other hand or a clamp would (stages.hand.execute.SimExecParams.open_support;
+    the record's `supported`); False: the tool stands free and turns with the cap."""
 
 
 @stage(inputs=("capture", "klp", "grasp"), params=SimParams,
@@ -79,7 +83,7 @@ def sim(capture: Artifact, klp: Artifact, grasp: Artifact, params: SimParams) ->
         gravity_test=params.gravity_test, timestep=params.timestep,
         franka_base_xyz_m=tuple(params.franka_base_xyz_m),
         franka_base_yaw_rad=params.franka_base_yaw_rad,
-        wrist=params.wrist,
+        wrist=params.wrist, open_support=params.open_support,
         timing=replace(PhaseTiming(), hold_s=params.hold_s, lift_m=params.lift_m,
                        pregrasp_offset_m=params.pregrasp_offset_m))
     scene = [{"name": o["name"], "prefix": o.get("prefix"), "scale": o.get("scale"),

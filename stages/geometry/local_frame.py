@@ -116,6 +116,10 @@ class FrameFitParams:
         there (_surface_centre), where the finger presses a button; the snapped centroid
         follows the side the views saw best (the flashlight scene's mouse: 15 mm from the
         button's middle, and the click missed in 10 of 10 trials); False: p1 as queried.
+    open_at_centre: open of a knob (a cap, a valve wheel): p1 moves to the part cluster's
+        centroid, the middle of what turns, where the twist's placement was calibrated; the
+        snapped centroid is a surface Gaussian (the bottle scene's cap: 18.5 mm off the axis
+        and 8.7 mm along it, and the twist missed in 10 of 10 trials); False: p1 as queried.
     """
 
     neighbourhood_m: float = 0.04
@@ -134,6 +138,7 @@ class FrameFitParams:
     top_percentile: float = 95.0
     lying_handle_from_above: bool = True
     click_centre: bool = True
+    open_at_centre: bool = True
 
 
 PRESS_MAX_SIDE_SHIFT_M = 0.015
@@ -594,6 +599,12 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
             z = candidates[0]
         notes.update(cylinder_inlier_fraction=float(fraction), cylinder_radius_m=cyl.radius_m)
         z = _inward(unit(z), c_part, c_obj, up, p.slab_tolerance_m)
+        if kappa == "open" and p.open_at_centre:
+            # on the axis through the part's centroid, at its outer face (z points into the
+            # tool): the middle of what turns, on the part's surface
+            outer = float(np.percentile(part_points @ z, 5))
+            p1 = c_part + (outer - c_part @ z) * z
+            notes.update(open_centre=p1.tolist())
     else:  # pragma: no cover - FRAME_RULES is closed
         raise AssertionError(z_rule)
 

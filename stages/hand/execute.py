@@ -70,6 +70,13 @@ class SimExecParams:
     (stages.hand.library.calibrated_wrist)."""
     impedance: WristImpedance = WristImpedance()
     """The spring-damper of the impedance mount."""
+    open_support: bool = True
+    """Open (kappa) of a free tool, a bottle: the tool is held in place while the hand turns
+    its cap, as the other hand or a clamp holds a bottle (the grasp library's open placement
+    was searched so, stages.hand.fsr_cases.FIXED_FOR). A standing bottle's friction on the
+    table resists a few hundredths of a newton metre, and the hand's twist turned the whole
+    bottle: 0 of 10 in every scene, with ground-truth keypoints too (docs/results/sim.md,
+    session 32). False: the tool stands free. A valve is fixed by its scene either way."""
 
 
 @dataclass
@@ -179,6 +186,9 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     target = target_obj.get("prefix") or target
     g_t, g_r = grasp["grasp_type"], grasp.get("functional_finger", "none")
     kappa = grasp.get("kappa", "hold")
+    supported = kappa == "open" and params.open_support and not target_obj.get("fixed", False)
+    if supported:                      # held by a stand-in for the other hand
+        scene_objects = [dict(o, fixed=True) if o is target_obj else o for o in scene_objects]
     J, F, plan = f2f(g_t, grasp.get("force", "strong"), g_r, grasp.get("part"))
     preshape, tighten_delta, sweep = plan["preshape"], plan["tighten_delta"], None
     posture = lying_scoop(grasp)
@@ -288,6 +298,7 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     seconds = time.perf_counter() - start
     verdict["sim_seconds"] = round(seconds, 3)
     verdict["wrist"] = mount
+    verdict["supported"] = supported
     return ExecutionResult(verdict=verdict, rollout=rollout, channels=channels,
                            strip_png=strip, seconds=seconds, world_from_hand_base=hand_pose)
 

@@ -136,6 +136,18 @@ def test_hold_knob_and_open_knob_point_into_the_bottle():
         assert abs(_deg(rot[:, 1], tool["rotation_axis"]) - 90) < 5
 
 
+def test_open_knob_takes_p1_on_the_axis_at_the_caps_outer_face():
+    tool = synthetic.bottle()
+    on_side = np.array([0.2 + 0.016, -0.1, 0.22])          # a Gaussian on the cap's side
+    moved = local_frame("open", "knob", tool["points"], tool["points"][tool["part"]], on_side)
+    axis_point = np.array([0.2, -0.1])
+    assert np.linalg.norm(moved.p1[:2] - axis_point) < 0.002     # on the rotation axis
+    assert abs(moved.p1[2] - tool["p1"][2]) < 0.003               # at the cap's top
+    kept = local_frame("open", "knob", tool["points"], tool["points"][tool["part"]], on_side,
+                       params=FrameFitParams(open_at_centre=False))
+    np.testing.assert_array_equal(kept.p1, on_side)
+
+
 def test_hold_surface_thin_slab_from_above_along_the_blade():
     tool = synthetic.knife()
     rot = _frame("hold", "surface", tool)

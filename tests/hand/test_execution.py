@@ -189,3 +189,14 @@ def test_the_mouse_is_clicked_in_place_and_only_by_the_press():
     button_range_m = (0.0, 0.0008)  # stages/scene/primitives.py mouse()
     as_click = judge(resting.rollout, "click", button_range_m, None, in_place=True)
     assert not as_click["checks"]["pressed"] and not as_click["success"]
+
+
+def test_a_free_bottle_is_held_while_its_cap_is_turned():
+    objects, target, grasp, _ = combination_case("open", "bottle")
+    free = [dict(o, fixed=False) for o in objects]
+    fast = dataclasses.replace(FAST, gravity_test=False, timing=PhaseTiming(hold_s=0.5))
+    supported = execute_grasp(free, target, grasp, fast).verdict
+    assert supported["supported"] and supported["checks"]["opened"] and supported["success"]
+    # standing free, the bottle turns with the cap: one hand cannot open it
+    alone = execute_grasp(free, target, grasp, dataclasses.replace(fast, open_support=False))
+    assert not alone.verdict["supported"] and not alone.verdict["checks"]["opened"]
