@@ -72,12 +72,13 @@ class FrameParams:
     sends the hand along the table top (the clutter's pliers: p3 1 cm under it)."""
     click_centre: bool = True
     """Click of a surface (a mouse button): p1 moves to the middle of the part's extent in the
-    frame's x-y plane and onto its surface there (FrameFitParams.click_centre; docs/results/
-    lsr.md, session 32); False: the queried p1."""
+    frame's x-y plane and onto its surface there (FrameFitParams.click_centre;
+    docs/results/sim.md, session 32); False: the queried p1."""
     open_at_centre: bool = True
-    """Open of a knob: p1 moves to the part cluster's centroid, the middle of the cap or wheel
-    the twist turns (FrameFitParams.open_at_centre; docs/results/sim.md, session 32); False:
-    the queried p1, a surface Gaussian."""
+    """Open of a knob: p1 moves onto the rotation axis through the part cluster's centroid, at
+    the part's outer face: the middle of the cap or wheel the twist turns, on its surface
+    (FrameFitParams.open_at_centre; docs/results/sim.md, session 32); False: the queried p1,
+    a surface Gaussian."""
     press_face_fraction: float = 0.35
     """Press of a handle: p1 moves to the centroid of this fraction of the part's Gaussians
     furthest along z (the trigger face the finger pulls back), then along x onto the plane

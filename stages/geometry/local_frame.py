@@ -116,9 +116,9 @@ class FrameFitParams:
         there (_surface_centre), where the finger presses a button; the snapped centroid
         follows the side the views saw best (the flashlight scene's mouse: 15 mm from the
         button's middle, and the click missed in 10 of 10 trials); False: p1 as queried.
-    open_at_centre: open of a knob (a cap, a valve wheel): p1 moves to the part cluster's
-        centroid, the middle of what turns, where the twist's placement was calibrated; the
-        snapped centroid is a surface Gaussian (the bottle scene's cap: 18.5 mm off the axis
+    open_at_centre: open of a knob (a cap, a valve wheel): p1 moves onto the rotation axis
+        through the part cluster's centroid, at the part's outer face (5th percentile along
+        z): the middle of what turns, on its surface; the queried p1 is a surface Gaussian (the bottle scene's cap: 18.5 mm off the axis
         and 8.7 mm along it, and the twist missed in 10 of 10 trials); False: p1 as queried.
     """
 
