@@ -73,7 +73,7 @@ class SimExecParams:
     open_support: bool = True
     """Open (kappa) of a free tool, a bottle: the tool is held in place while the hand turns
     its cap, as the other hand or a clamp holds a bottle (the grasp library's open placement
-    was searched so, stages.hand.fsr_cases.FIXED_FOR). A standing bottle's friction on the
+    was searched so). A standing bottle's friction on the
     table resists a few hundredths of a newton metre, and the hand's twist turned the whole
     bottle: 0 of 10 in every scene, with ground-truth keypoints too (docs/results/sim.md,
     session 32). False: the tool stands free. A valve is fixed by its scene either way."""

@@ -82,9 +82,9 @@ COMBINATIONS = (("hold", "knife"), ("hold", "spray_bottle"), ("hold", "drill"),
 CASE_POSE = {"drill": "upright", "spray_bottle": "upright", "bottle": "upright",
              "valve": "upright", "mouse": "flat", "knife": "lying", "umbrella": "lying",
              "hammer": "lying", "pliers": "lying", "flashlight": "lying"}
-# Objects that stand in for something holding them: the valve is bolted to its pipe, and a cap
-# is opened while the other hand holds the bottle (the simulation has one hand).
-FIXED_FOR = {("open", "valve"), ("open", "bottle")}
+# The valve is bolted to its pipe. (A bottle whose cap is opened is held by the execution
+# itself, stages.hand.execute.SimExecParams.open_support: the simulation has one hand.)
+FIXED_FOR = {("open", "valve")}
 STANDING_COS = 0.7071  # an axis within 45 deg of vertical counts as standing
 
 
