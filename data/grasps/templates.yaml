@@ -2216,7 +2216,7 @@ templates:
         - - -0.120143
           - -0.026144
           - -0.992412
-          - -0.026544
+          - -0.018544
         - - 0.0
           - 0.0
           - 0.0
@@ -2228,7 +2228,10 @@ templates:
           the compliant wrist. Session 30, with it (library wrist impedance): python
           -m stages.hand.placement_search --case open_valve --wrist impedance --candidates
           40 --local 30 --trials 8 --frame-turn-deg 6 --frame-shift-m 0.006: on fresh
-          trials 20/20 ideal (seed 0) and 29/30 erred (seed 21)'
+          trials 20/20 ideal (seed 0) and 29/30 erred (seed 21). Session 33: the same
+          hand pose, expressed relative to p1 on the wheel''s outer face (the open
+          keypoint of the frame stage and of fsr_cases.ideal_keypoint) instead of
+          its hub'
     none:
       L12: 0.05463
       L13: 0.07144

@@ -68,8 +68,10 @@ CALIBRATIONS = {
                   "impedance): python -m stages.hand.placement_search --case open_valve "
                   "--wrist impedance --candidates 40 --local 30 --trials 8 "
                   "--frame-turn-deg 6 --frame-shift-m 0.006: on fresh trials 20/20 ideal "
-                  "(seed 0) and 29/30 erred (seed 21)",
-        "p1": [0.0, 0.0, 0.15],
+                  "(seed 0) and 29/30 erred (seed 21). Session 33: the same hand pose, "
+                  "expressed relative to p1 on the wheel's outer face (the open keypoint of "
+                  "the frame stage and of fsr_cases.ideal_keypoint) instead of its hub",
+        "p1": [0.0, 0.0, 0.158],
         # Open x knob: z = rotation axis pointing into the object (down), y tangential.
         "local_frame": [[0, 1, 0], [1, 0, 0], [0, 0, -1]],
         "world_from_hand_base": [[-0.037191, -0.998833, 0.030816, 0.028719],

@@ -57,12 +57,7 @@ def valve_case() -> tuple[list[dict], dict]:
     rot = obj.rest_poses["upright"]
     pose = np.eye(4)
     pose[:3, :3], pose[:3, 3] = rot, [0.0, 0.0, obj.resting_height(rot)]
-    axis = rot @ obj.frames["rotation_axis"]
-    p1 = rot @ obj.frames["rotation_axis_point"] + pose[:3, 3]
-    z = -axis  # into the object: the hand comes from above
-    y = np.array([1.0, 0.0, 0.0]) - z[0] * z  # any tangent: the wheel is symmetric
-    y /= np.linalg.norm(y)
-    frame = np.column_stack([np.cross(y, z), y, z])
+    p1, frame = ideal_keypoint("open", "valve", "knob", "valve_head", pose)  # from above
     return [{"name": "valve", "world_from_object": pose, "fixed": True}], grasp_from_keypoint(
         p1, frame, "valve_head", "open", grasp_type="grasptype_12", finger="middle_finger",
         force="strong")
@@ -103,12 +98,12 @@ def ideal_keypoint(kappa: str, tool: str, tau: str, part: str, world_from_object
     object annotations by the rules of stages/geometry/local_frame.py (docs/LSR.md):
 
     press x handle: p1 = trigger anchor, z = tool forward, y = handle axis (up the grip).
-    open x knob: p1 = on the rotation axis at the turning part, z = -rotation axis (into the
-    tool), y = any tangent. click: p1 = button anchor, z = its press direction, y = the tool's
-    long axis (handle_axis) toward the tool's centre. hold: p1 on the part's surface where the
-    functional fingertip lands; a lying part is taken from above (z = down, y = its axis), a
-    standing one from behind (z = the tool's forward axis, or the object's x, made orthogonal
-    to its axis; y = the axis, up).
+    open x knob: p1 = on the rotation axis at the turning part's outer face, z = -rotation axis
+    (into the tool), y = any tangent. click: p1 = button anchor, z = its press direction, y =
+    the tool's long axis (handle_axis) toward the tool's centre. hold: p1 on the part's
+    surface where the functional fingertip lands; a lying part is taken from above (z = down,
+    y = its axis), a standing one from behind (z = the tool's forward axis, or the object's x,
+    made orthogonal to its axis; y = the axis, up).
     """
     from stages.scene.objects import get_object
 
@@ -124,7 +119,11 @@ def ideal_keypoint(kappa: str, tool: str, tau: str, part: str, world_from_object
         z = -_unit(frames["rotation_axis"])
         ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
         y = _ortho(ref, z)
-        p1 = frames["rotation_axis_point"]
+        # on the axis at the turning part's outer face, as the frame stage takes it
+        # (FrameFitParams.open_at_centre): the hand placement is calibrated relative to it
+        axis_point = frames["rotation_axis_point"]
+        outer = float(((obj.part_mesh(part).vertices @ R.T + t - axis_point) @ -z).max())
+        p1 = axis_point - outer * z
     elif kappa == "click":
         z = _unit(R @ obj.functional[part].axis)
         p1 = R @ obj.functional[part].anchor + t

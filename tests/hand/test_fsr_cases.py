@@ -63,3 +63,25 @@ def test_scene_ideal_grasp_turns_with_the_object():
     np.testing.assert_allclose(grasp["R"], turn[:3, :3] @ np.asarray(case_grasp["R"]), atol=1e-9)
     np.testing.assert_allclose(grasp["T"], turn[:3, :3] @ np.asarray(case_grasp["T"]), atol=1e-9)
     assert (grasp["g_t"], grasp["g_a"]) == (entry.g_t, entry.g_a)
+
+
+@pytest.mark.parametrize("tool,part", [("bottle", "bottle_head"), ("valve", "valve_head")])
+def test_open_keypoint_sits_on_the_axis_at_the_parts_outer_face(tool, part):
+    """The open's ideal p1 is where the frame stage puts it (open_at_centre): on the rotation
+    axis, at the turning part's face toward the hand, not at its hidden centre, so that the
+    calibrated open placement and the pipeline's grasp agree on the anchor."""
+    obj = get_object(tool)
+    a = np.radians(25.0)
+    pose = np.eye(4)
+    pose[:3, :3] = [[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]]
+    pose[:3, 3] = [0.1, -0.05, 0.0]
+    p1, frame = ideal_keypoint("open", tool, "knob", part, pose)
+    axis = pose[:3, :3] @ np.asarray(obj.frames["rotation_axis"], float)
+    axis /= np.linalg.norm(axis)
+    centre = pose[:3, :3] @ np.asarray(obj.frames["rotation_axis_point"], float) + pose[:3, 3]
+    off_axis = (p1 - centre) - ((p1 - centre) @ axis) * axis
+    assert np.linalg.norm(off_axis) < 1e-9
+    vertices = obj.part_mesh(part).vertices @ pose[:3, :3].T + pose[:3, 3]
+    outward = -frame[:, 2]                       # z points into the tool
+    assert abs(p1 @ outward - (vertices @ outward).max()) < 1e-9
+    assert (p1 - centre) @ outward > 0.005       # the face, well above the part's centre
