@@ -633,11 +633,21 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
     elif y_rule in ("tangential", "major_in_plane", "major_in_plane_tool"):
         source = object_points if y_rule == "major_in_plane_tool" else part_points
         y, ratio = _in_plane_major(source, z)
-        if y_rule == "tangential" and ratio > 0.8:             # round knob: any tangent
+        # a knob is round when its section is, or when it turns about z and its Gaussians
+        # lie on a cylinder about an axis (the views saw one side of a lying bottle's cap:
+        # in-plane ratio 0.29, cylinder inliers 100 %)
+        round_knob = ratio > 0.8 or (z_rule == "rotation_axis" and notes.get(
+            "cylinder_inlier_fraction", 0.0) >= p.min_cylinder_inliers)
+        if y_rule == "tangential" and round_knob:
+            # any tangent, so the fixed one the open placement was calibrated with (the
+            # table's x, or y, made orthogonal to z; fsr_cases.ideal_keypoint). Not turned
+            # toward the tool's centroid: that lies on the knob's axis, so the sign would
+            # follow noise (a lying bottle's cap: the hand turned 171 deg).
             ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
             y = unit(_project_out(ref, z))
-        ref = c_obj - p1
-        y = _oriented(y, ref) if abs(y @ ref) > 1e-3 else _deterministic_sign(y)
+        else:
+            ref = c_obj - p1
+            y = _oriented(y, ref) if abs(y @ ref) > 1e-3 else _deterministic_sign(y)
         notes.update(in_plane_ratio=ratio)
     else:  # pragma: no cover
         raise AssertionError(y_rule)

@@ -448,3 +448,32 @@ def test_hold_standing_grip_axis_ignores_the_foot(monkeypatch):
     monkeypatch.setattr(lf, "GRIP_FOOT_FRACTION", 0.0)
     tilted = local_frame("hold", "handle", points, part, p1)
     assert _deg(tilted.world_from_local[:, 1], [0, 0, 1.0]) > 5
+
+
+def test_open_of_a_lying_round_cap_keeps_one_tangent_whatever_the_noise():
+    """A round knob's tangent is arbitrary, so the frame takes the fixed one the open placement
+    was calibrated with (the table's x made orthogonal to the axis), also when the views saw
+    only half of the cap. The tool's centroid lies on the knob's axis: orienting y toward it
+    flipped the hand with the noise draw."""
+    c, s = np.cos(np.radians(30.0)), np.sin(np.radians(30.0))
+    lay = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])    # axis up -> x
+    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ lay
+    ys = []
+    for seed in range(5):
+        tool = synthetic.bottle(seed=seed)
+        points = (tool["points"] - [0.2, -0.1, 0.0]) @ rot.T + [0.0, 0.0, 0.04]
+        p1 = (tool["p1"] - [0.2, -0.1, 0.0]) @ rot.T + [0.0, 0.0, 0.04]
+        # the views see the upper half of a lying cap: its section is no longer round
+        cap = points[tool["part"]]
+        seen = local_frame("open", "knob", points, cap[cap[:, 2] >= 0.04], p1)
+        assert seen.notes["in_plane_ratio"] < 0.8, seed
+        frame = seen.world_from_local
+        _assert_rotation(frame)
+        axis = rot @ tool["rotation_axis"]
+        assert _deg(frame[:, 2], -axis) < 5, seed
+        ys.append(frame[:, 1])
+    for seed, y in enumerate(ys):
+        assert _deg(y, ys[0]) < 5, seed
+    table_x, z = np.array([1.0, 0.0, 0.0]), -(rot @ np.array([0.0, 0.0, 1.0]))
+    expected = table_x - (table_x @ z) * z
+    assert _deg(ys[0], expected / np.linalg.norm(expected)) < 5
