@@ -412,6 +412,9 @@ def evaluate_all(store_path=None, scenes=None, quick=False, out: Path | None = N
                         ("hold_rate_gt_keypoints", "hold rate, ground-truth keypoints"),
                         ("single_run_success", "sim stage verdict"), ("grasp_key", "grasp key"),
                         ("error", "error")]))
-    sections.append(f"\nTotal evaluation time: {time.perf_counter() - started:.0f} s.\n")
+    seconds = time.perf_counter() - started
+    sections.append(f"\nTotal evaluation time: {seconds:.0f} s (this command's wall clock: "
+                    f"stages whose artifacts the store already held were not rerun; the "
+                    f"tables' seconds are each stage's own).\n")
     path.write_text("\n\n".join(sections) + "\n")
     return path

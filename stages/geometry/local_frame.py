@@ -118,8 +118,10 @@ class FrameFitParams:
         button's middle, and the click missed in 10 of 10 trials); False: p1 as queried.
     open_at_centre: open of a knob (a cap, a valve wheel): p1 moves onto the rotation axis
         through the part cluster's centroid, at the part's outer face (5th percentile along
-        z): the middle of what turns, on its surface; the queried p1 is a surface Gaussian (the bottle scene's cap: 18.5 mm off the axis
-        and 8.7 mm along it, and the twist missed in 10 of 10 trials); False: p1 as queried.
+        z): the middle of what turns, on its surface, where the open placement is calibrated
+        (stages/hand/calibrate.py); the queried p1 is a surface Gaussian (the bottle scene's
+        cap: 18.5 mm off the axis and 8.7 mm along it, and the twist missed in 10 of 10
+        trials); False: p1 as queried.
     """
 
     neighbourhood_m: float = 0.04
