@@ -99,18 +99,26 @@ class FrameParams:
     within 5 cm) counts as inside, metres. The Gaussians lie about 3 mm inside the surface
     (docs/results/lsr.md, session 23), so 2 mm here let the clutter drill's press keep p2
     5.7 mm inside the mesh (LSR allows 5); 1 mm turns that template 1 deg more (session 25)."""
-    template_enclosure_depth_m: float | None = 0.005
-    """p2 or p3 deeper than this in that local hull counts as inside only if every ray from it
-    meets the tool's Gaussians (within template_enclosure_tube_m) or the table; else it lies in
-    a concavity the hull fills (the crook between a spray bottle's trigger and its body, 1-2 cm
-    deep in the hull) and counts as outside, metres; None: the hull alone (before session 27:
-    the sprayer's press kept p2 1 cm inside its body, docs/results/lsr.md)."""
+    template_enclosure_depth_m: float | None = 0.001
+    """p2 or p3 deeper than this in that local hull counts as inside only if the rays from it
+    meet the tool's Gaussians (within template_enclosure_tube_m) or the table, all but
+    template_enclosure_open_fraction of them; else it lies in a concavity the hull fills (the
+    crook between a spray bottle's trigger and its body, 1-2 cm deep in the hull; the one
+    between a drill's grip and trigger, 1-3 mm) and counts as outside, metres; None: the hull
+    alone (before session 27: the sprayer's press kept p2 1 cm inside its body). Until
+    session 33 5 mm, with any one open ray a concavity: the default drill's p2 then counted
+    its 1-3 mm crook as solid and a point 11.7 mm inside the grip, where one ray of 128
+    slipped out, as open (docs/results/lsr.md)."""
     template_enclosure_tube_m: float = 0.008
     """A ray meets the tool where it passes within this distance of a Gaussian centre, m:
     wider than the spacing of a tool's Gaussians, so that a face the views barely saw (the
     top of a spray bottle's body under its head) still closes. At 6 mm the sprayer's p2 kept
     5-6 mm inside that face; at 10 mm the oracle's lying sprayer no longer clears its crook
     (docs/results/lsr.md, session 27)."""
+    template_enclosure_open_fraction: float = 0.05
+    """A point lies in a concavity when more than this fraction of the enclosure test's 128
+    rays leave without meeting the tool; 0: any one ray (before session 33). On the session-32
+    fields a point inside a grip lets 0-3 % out, the drill's crook 7-30 %, the sprayer's 23-32 %."""
     feasible_part: bool = True
     """When no turn clears the template off the tool at the query's part cluster (p2 or p3
     still deeper than template_clearance_m), the query's other part clusters are tried, most
@@ -137,7 +145,8 @@ class FrameParams:
                               clearance_m=self.template_clearance_m,
                               table_clearance_m=self.table_clearance_m,
                               enclosure_depth_m=self.template_enclosure_depth_m,
-                              tube_m=self.template_enclosure_tube_m)
+                              tube_m=self.template_enclosure_tube_m,
+                              open_fraction=self.template_enclosure_open_fraction)
 
 
 def hand_template_for(g_t: str, g_r: str) -> tuple[HandTemplate, dict]:

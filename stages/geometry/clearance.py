@@ -43,28 +43,31 @@ def sphere_directions(n: int) -> np.ndarray:
 
 
 def enclosed(points: np.ndarray, query: np.ndarray, tube_m: float = 0.006,
-             directions: int = 128) -> bool:
-    """Whether every ray from query [3] meets the tool, i.e. passes within tube_m of one of
-    its points [N, 3] (m), or runs down into the table (table frame: the tool stands on
-    z = 0, and no Gaussians lie under it)."""
+             directions: int = 128, open_fraction: float = 0.0) -> bool:
+    """Whether the rays from query [3] meet the tool, i.e. pass within tube_m of one of its
+    points [N, 3] (m), or run down into the table (table frame: the tool stands on z = 0, and
+    no Gaussians lie under it): all but at most open_fraction of them. 0: every ray. A
+    concavity is open over a cone of directions (the crook under a spray bottle's head: 23-32 %
+    of 128); a point inside a tool sees a stray ray slip between its Gaussians (0-0.8 %)."""
     rays = sphere_directions(directions)
     offsets = np.asarray(points, dtype=np.float64) - np.asarray(query, dtype=np.float64)
     along = offsets @ rays.T                                            # [N, D]
     across_sq = (offsets ** 2).sum(axis=1)[:, None] - along ** 2
     met = ((along > 0) & (across_sq < tube_m ** 2)).any(axis=0) | (rays[:, 2] < 0)
-    return bool(met.all())
+    return bool(1.0 - met.mean() <= open_fraction)
 
 
 def tool_depth(points: np.ndarray, query: np.ndarray, radius_m: float = 0.05,
-               enclosure_depth_m: float | None = 0.005, tube_m: float = 0.006) -> float:
+               enclosure_depth_m: float | None = 0.005, tube_m: float = 0.006,
+               open_fraction: float = 0.0) -> float:
     """Depth (m) of query [3] inside the tool points [N, 3]: local_hull_depth, except that a
     point deeper than enclosure_depth_m in that hull which some ray leaves without meeting
     the tool (`enclosed`) lies in a concavity the hull fills and counts as outside (0).
     Shallower points keep the hull's depth: next to the surface, rays graze out between
-    sparse Gaussians. enclosure_depth_m None: the hull alone."""
+    sparse Gaussians. enclosure_depth_m None: the hull alone. open_fraction: `enclosed`'s."""
     depth = local_hull_depth(points, query, radius_m)
     if enclosure_depth_m is not None and depth > enclosure_depth_m \
-            and not enclosed(points, query, tube_m):
+            and not enclosed(points, query, tube_m, open_fraction=open_fraction):
         return 0.0
     return depth
 
@@ -78,10 +81,10 @@ def clear_template(p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
                    tool_points: np.ndarray, max_tilt_deg: float = 15.0, step_deg: float = 5.0,
                    clearance_m: float = 0.002, radius_m: float = 0.05,
                    table_clearance_m: float = 0.0, enclosure_depth_m: float | None = None,
-                   tube_m: float = 0.006) -> dict:
+                   tube_m: float = 0.006, open_fraction: float = 0.0) -> dict:
     """The frame turned about its own x axis through p1 by the smallest multiple of step_deg
     (up to max_tilt_deg, either sign) whose p2 and p3 lie at most clearance_m inside the tool
-    (`tool_depth` with enclosure_depth_m and tube_m; None: the local hull alone)
+    (`tool_depth` with enclosure_depth_m, tube_m and open_fraction; None: the local hull alone)
     and at least table_clearance_m above the table top (z = 0 of the table frame); when no
     turn meets both, the smallest that meets the first; unturned when none does or when
     max_tilt_deg is 0.
@@ -96,8 +99,8 @@ def clear_template(p1: np.ndarray, rot: np.ndarray, template: HandTemplate,
     def placed(angle_deg: float):
         turned = rot @ _about_x(np.radians(angle_deg))
         p2, p3 = template_keypoints(p1, turned, template)
-        depth = max(tool_depth(tool_points, p2, radius_m, enclosure_depth_m, tube_m),
-                    tool_depth(tool_points, p3, radius_m, enclosure_depth_m, tube_m))
+        depth = max(tool_depth(tool_points, p, radius_m, enclosure_depth_m, tube_m,
+                               open_fraction) for p in (p2, p3))
         short = max(0.0, table_clearance_m - min(p2[2], p3[2]))
         return turned, p2, p3, depth, short
 

@@ -125,3 +125,42 @@ def test_a_crook_the_hull_fills_counts_as_outside():
     assert tool_depth(pts, crook, enclosure_depth_m=None) == local_hull_depth(pts, crook)
     # the table closes the missing bottom face: a point low in the body is still enclosed
     assert enclosed(pts, np.array([0.0, 0.0, 0.01]))
+
+
+def test_a_stray_ray_between_gaussians_does_not_open_a_tool():
+    """A hole in a body's wall (sparse Gaussians) lets a ray or two out of a point inside it:
+    the any-ray rule called that point a concavity (outside), the fraction rule keeps it
+    inside; the crook, open over a wide cone, stays outside under both."""
+    pts = _sprayer_like()
+    inside = np.array([0.0, 0.0, 0.12])
+    from stages.geometry.clearance import sphere_directions
+
+    rays = sphere_directions(128)
+    ray = rays[np.argmax(rays @ np.array([-1.0, 0.0, 0.0]))]     # one ray out of a side wall
+    through = (pts - inside) @ ray
+    across = np.linalg.norm(pts - inside - np.outer(through, ray), axis=1)
+    holed = pts[(through < 0) | (across > 0.012)]                 # a hole 12 mm round in it
+    assert not enclosed(holed, inside, tube_m=0.008)                      # any ray: open
+    assert enclosed(holed, inside, tube_m=0.008, open_fraction=0.05)      # a stray ray
+    crook = np.array([0.0, 0.058, 0.18])       # under the overhang: 17 % of the rays open
+    assert not enclosed(pts, crook, tube_m=0.008, open_fraction=0.05)
+    assert tool_depth(holed, inside, tube_m=0.008, open_fraction=0.05) > 0.02
+
+
+def test_a_shallow_concavity_counts_as_outside_with_the_fraction_rule():
+    """Just under the head's overhang, where the local hull puts a point only a few mm deep,
+    the enclosure test decides too once it tolerates stray rays (frame defaults): the point
+    counts as outside. Without the test there (enclosure only beyond 5 mm) it kept its hull
+    depth and the template turned away from where the little finger belongs."""
+    from stages.frame import FrameParams
+
+    p = FrameParams()
+    pts = _sprayer_like()
+    shallow = np.array([0.0, 0.056, 0.174])      # 2.9 mm deep in the hull, 20 % of rays open
+    hull = local_hull_depth(pts, shallow)
+    assert p.template_clearance_m < hull < 0.005
+    assert tool_depth(pts, shallow, enclosure_depth_m=0.005, tube_m=p.template_enclosure_tube_m,
+                      open_fraction=p.template_enclosure_open_fraction) == hull
+    assert tool_depth(pts, shallow, enclosure_depth_m=p.template_enclosure_depth_m,
+                      tube_m=p.template_enclosure_tube_m,
+                      open_fraction=p.template_enclosure_open_fraction) == 0.0
