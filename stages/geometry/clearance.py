@@ -9,8 +9,8 @@ raked grip approaches from below and put the palm heel at the table top.
 
 The local convex hull fills concavities: the crook between a spray bottle's trigger and its
 body counts as solid to it, 1-2 cm deep, where the little finger belongs. So a point the hull
-puts deep inside counts only if it is also enclosed: every ray from it meets the tool (passes
-near one of its points) or the table.
+puts inside counts only if it is also enclosed: the rays from it meet the tool (pass near one
+of its points) or the table, all but a stray few that slip between sparse Gaussians.
 """
 from __future__ import annotations
 
@@ -61,10 +61,11 @@ def tool_depth(points: np.ndarray, query: np.ndarray, radius_m: float = 0.05,
                enclosure_depth_m: float | None = 0.005, tube_m: float = 0.006,
                open_fraction: float = 0.0) -> float:
     """Depth (m) of query [3] inside the tool points [N, 3]: local_hull_depth, except that a
-    point deeper than enclosure_depth_m in that hull which some ray leaves without meeting
-    the tool (`enclosed`) lies in a concavity the hull fills and counts as outside (0).
-    Shallower points keep the hull's depth: next to the surface, rays graze out between
-    sparse Gaussians. enclosure_depth_m None: the hull alone. open_fraction: `enclosed`'s."""
+    point deeper than enclosure_depth_m in that hull which is not `enclosed` (more than
+    open_fraction of the rays leave without meeting the tool) lies in a concavity the hull
+    fills and counts as outside (0). Shallower points keep the hull's depth (with any-ray
+    enclosure, open_fraction 0, rays graze out between sparse Gaussians next to the surface).
+    enclosure_depth_m None: the hull alone."""
     depth = local_hull_depth(points, query, radius_m)
     if enclosure_depth_m is not None and depth > enclosure_depth_m \
             and not enclosed(points, query, tube_m, open_fraction=open_fraction):
