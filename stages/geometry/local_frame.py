@@ -220,6 +220,14 @@ def _project_out(v: np.ndarray, z: np.ndarray) -> np.ndarray:
     return v - (v @ z) * z
 
 
+def table_tangent(z: np.ndarray) -> np.ndarray:
+    """The fixed unit tangent [3] orthogonal to unit z [3]: the table's x made orthogonal to z
+    (its y where z lies within 26 deg of x). The y of a frame whose fit gives none (a round
+    knob, a Gaussian's normal), and the one the open placement was calibrated with."""
+    ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    return unit(_project_out(ref, z))
+
+
 def _in_plane_major(points: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, float]:
     """Major axis [3] of points projected orthogonal to z, and minor/major variance ratio."""
     flat = points - np.outer(points @ z, z)
@@ -645,8 +653,7 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
             # table's x, or y, made orthogonal to z; fsr_cases.ideal_keypoint). Not turned
             # toward the tool's centroid: that lies on the knob's axis, so the sign would
             # follow noise (a lying bottle's cap: the hand turned 171 deg).
-            ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-            y = unit(_project_out(ref, z))
+            y = table_tangent(z)
         else:
             ref = c_obj - p1
             y = _oriented(y, ref) if abs(y @ ref) > 1e-3 else _deterministic_sign(y)
@@ -655,10 +662,7 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
         raise AssertionError(y_rule)
 
     y = _project_out(y, z)
-    if np.linalg.norm(y) < 1e-6:                               # y fit parallel to z
-        ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        y = _project_out(ref, z)
-    y = unit(y)
+    y = table_tangent(z) if np.linalg.norm(y) < 1e-6 else unit(y)   # y fit parallel to z
     x = np.cross(y, z)
     rot = np.column_stack([x, y, z])
     if (kappa, tau) == ("click", "surface") and params.click_centre:
@@ -690,6 +694,5 @@ def normal_frame(p1: np.ndarray, means: np.ndarray, quats_wxyz: np.ndarray,
     z = unit(rot[:, int(np.argmin(log_scales[i]))])
     z = _oriented(z, np.asarray(object_centroid) - np.asarray(p1)) \
         if np.linalg.norm(np.asarray(object_centroid) - p1) > 1e-6 else z
-    ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    y = unit(_project_out(ref, z))
+    y = table_tangent(z)
     return np.column_stack([np.cross(y, z), y, z])

@@ -116,9 +116,10 @@ def ideal_keypoint(kappa: str, tool: str, tau: str, part: str, world_from_object
         y = _ortho(frames["handle_axis"], z)
         p1 = R @ obj.functional[part].anchor + t
     elif kappa == "open":
+        from stages.geometry.local_frame import table_tangent
+
         z = -_unit(frames["rotation_axis"])
-        ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        y = _ortho(ref, z)
+        y = table_tangent(z)                    # the frame stage's tangent of a round knob
         # on the axis at the turning part's outer face, as the frame stage takes it
         # (FrameFitParams.open_at_centre): the hand placement is calibrated relative to it
         axis_point = frames["rotation_axis_point"]

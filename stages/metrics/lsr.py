@@ -433,7 +433,7 @@ def oracle_geometry_trial(task: str, frame_rule: str = "task_topology", yaw_rad:
     """
     from stages.frame import FrameParams
     from stages.geometry.keypoints import HandTemplate
-    from stages.geometry.local_frame import local_frame
+    from stages.geometry.local_frame import local_frame, table_tangent
     from stages.hand import hand_template
     from stages.language.knowledge import load_kb
     from stages.scene.annotations import frames_in_world
@@ -462,8 +462,7 @@ def oracle_geometry_trial(task: str, frame_rule: str = "task_topology", yaw_rad:
     else:
         z = normals[part][i]
         z = -z if z @ (points.mean(axis=0) - p1) < 0 else z     # into the tool, as normal_frame
-        ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        y = _unit(_project_out(ref, z))
+        y = table_tangent(z)
         frame = np.column_stack([np.cross(y, z), y, z])
     template = HandTemplate.from_mapping(hand_template(entry.g_t, entry.g_r))
     # the frame stage's clearance turn, so that the oracle checks the frames the stage builds
