@@ -49,6 +49,11 @@ class QueryParams:
     part_min_points: int = 8
     """DBSCAN core count of the part's Gaussians (published: 15, for GPU splats with ~10x our
     Gaussians; a mug handle of our 30k-Gaussian fields has ~30)."""
+    part_min_points_fallback: int = 4
+    """Core count of a second try when no part cluster has part_min_points: a small part the
+    views saw little has few Gaussians (the clutter drill's trigger: 7 of its tool's 1,329,
+    its 5 most relevant among them), and a part the first try finds is never re-clustered
+    (docs/results/lsr.md, session 34). 0 or >= part_min_points: no second try."""
     min_opacity: float = 0.1
     """Gaussians less opaque than this are ignored (floaters), in [0, 1]."""
     cluster_score: Literal["sum", "mean", "max"] = "sum"
@@ -122,7 +127,9 @@ class QueryParams:
         return LocateParams(temperature=self.temperature, object_threshold=self.object_threshold,
                             part_threshold=self.threshold, object_eps_m=self.object_eps_m,
                             object_min_points=self.object_min_points, part_eps_m=self.part_eps_m,
-                            part_min_points=self.part_min_points, min_opacity=self.min_opacity,
+                            part_min_points=self.part_min_points,
+                            part_min_points_fallback=self.part_min_points_fallback,
+                            min_opacity=self.min_opacity,
                             cluster_score=self.cluster_score, verify_top_k=self.verify_top_k,
                             part_neighbours=self.part_neighbours,
                             part_temperature=self.part_temperature,

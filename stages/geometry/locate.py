@@ -29,6 +29,9 @@ class LocateParams:
     part_threshold: min-max normalised part relevance inside the tool (delta), in [0, 1].
     object_eps_m / object_min_points: DBSCAN radius (metres) and core count for the tool.
     part_eps_m / part_min_points: DBSCAN radius (metres) and core count for the part.
+    part_min_points_fallback: core count of a second try when the first finds no part
+        cluster (a small part seen in few views has few Gaussians); 0 or >= part_min_points:
+        none.
     min_opacity: Gaussians less opaque than this (sigmoid of the logit) are ignored (floaters).
     cluster_score: how a cluster's confidence is computed from its members' relevance.
     verify_top_k: with the other tools' names given, the chosen tool cluster's Gaussians vote
@@ -54,6 +57,7 @@ class LocateParams:
     object_min_points: int = 10
     part_eps_m: float = 0.02
     part_min_points: int = 8
+    part_min_points_fallback: int = 0
     min_opacity: float = 0.1
     cluster_score: ClusterScore = "sum"
     verify_top_k: int = 2
@@ -200,13 +204,20 @@ def locate_part(means: np.ndarray, object_features: np.ndarray, part_features: P
     part_rel = np.zeros(n, dtype=np.float32)
     part_rel[object_index] = part_norm
     inside = np.flatnonzero(part_norm >= p.part_threshold)
-    part_clusters = clusters_by_confidence(means[object_index[inside]], part_norm[inside],
-                                           p.part_eps_m, p.part_min_points, p.cluster_score)
+    core_counts = [p.part_min_points]
+    if 0 < p.part_min_points_fallback < p.part_min_points:
+        core_counts.append(p.part_min_points_fallback)
+    for min_points in core_counts:
+        part_clusters = clusters_by_confidence(means[object_index[inside]], part_norm[inside],
+                                               p.part_eps_m, min_points, p.cluster_score)
+        if part_clusters:
+            break
     if not part_clusters:
         raise NotLocated("part", float(part_raw.max()) if len(part_raw) else 0.0,
                          f"no part cluster inside the tool ({len(object_index)} Gaussians, "
-                         f"{len(inside)} above {p.part_threshold} after normalisation; best raw "
-                         f"part relevance {float(part_raw.max()):.3f})")
+                         f"{len(inside)} above {p.part_threshold} after normalisation, "
+                         f"none with {core_counts[-1]} of them within {p.part_eps_m} m; "
+                         f"best raw part relevance {float(part_raw.max()):.3f})")
     chosen = part_clusters[0]
     if p.part_peak_fraction > 0:
         # p1 at the relevance peak: the top fraction's weighted centroid, snapped to one of them

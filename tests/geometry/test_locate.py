@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from stages.geometry import synthetic
-from stages.geometry.locate import NotLocated, locate_part, supported_tools
+from stages.geometry.locate import LocateParams, NotLocated, locate_part, supported_tools
 
 D = 384
 
@@ -277,3 +277,26 @@ def test_p1_snaps_to_the_parts_outer_surface_not_a_gaussian_inside_it():
     radius = lambda p: float(np.hypot(p[0], p[1]))   # noqa: E731
     assert radius(near.p1) < 0.015                   # an interior Gaussian (published snap)
     assert abs(radius(surf.p1) - 0.03) < 1e-6       # on the surface
+
+
+def test_a_trigger_seen_by_few_gaussians_is_found_by_the_second_core_count(scene):
+    """Six trigger Gaussians are fewer than the core count of 8; the fallback of 4 finds them,
+    and a part the first try finds keeps its cluster."""
+    emb = scene["emb"]
+    trigger = np.flatnonzero(scene["part"] == "drill_button")
+    centre = scene["means"][trigger].mean(0)
+    kept = trigger[np.argsort(np.linalg.norm(scene["means"][trigger] - centre, axis=1))[:6]]
+    keep = np.ones(len(scene["means"]), bool)
+    keep[np.setdiff1d(trigger, kept)] = False
+    args = (scene["means"][keep], scene["obj_feat"][keep], scene["part_feat"][keep], emb["drill"],
+            emb["drill_button"], scene["negatives"])
+    with pytest.raises(NotLocated) as err:
+        locate_part(*args, params=LocateParams(part_min_points=8, part_min_points_fallback=0))
+    assert err.value.level == "part"
+    found = locate_part(*args, params=LocateParams(part_min_points=8, part_min_points_fallback=4))
+    assert np.min(np.linalg.norm(scene["means"][kept] - found.p1, axis=1)) < 0.005
+    whole = (scene["means"], scene["obj_feat"], scene["part_feat"], emb["drill"],
+             emb["drill_button"], scene["negatives"])
+    first = locate_part(*whole, params=LocateParams(part_min_points_fallback=0))
+    second = locate_part(*whole, params=LocateParams(part_min_points_fallback=4))
+    np.testing.assert_array_equal(first.part_index, second.part_index)
