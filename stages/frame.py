@@ -70,6 +70,14 @@ class FrameParams:
     middle of the part and onto its top, so the radial z points down and the hand comes from
     above (the table scoop); False: radial at the queried p1, which from the handle's side
     sends the hand along the table top (the clutter's pliers: p3 1 cm under it)."""
+    lying_hold_toward_centroid: bool = True
+    """Hold of a rod or handle lying on the table: p1 moves along the part to the point of its
+    extent nearest the tool's centroid (at least lying_hold_end_margin_m inside its ends), where
+    the tool's weight turns it least in the hand; False: the middle of the part. Ground-truth
+    keypoint holds of the library cases, 10 trials: hammer 0.1 -> 0.5, flashlight 0.8 -> 0.9,
+    umbrella 0.0 -> 0.1 (docs/results/sim.md, session 34)."""
+    lying_hold_end_margin_m: float = 0.02
+    """How far inside the lying part's ends (5th / 95th percentile along it) p1 stays, metres."""
     click_centre: bool = True
     """Click of a surface (a mouse button): p1 moves to the middle of the part's extent in the
     frame's x-y plane and onto its surface there (FrameFitParams.click_centre;

@@ -111,6 +111,10 @@ class FrameFitParams:
         its top as for a lying rod, so that the radial z points down and the hand comes from
         above (the table scoop); False: radial at the queried p1, which from a handle's side
         sends the hand along the table top (the clutter's pliers: p3 1 cm under it).
+    lying_hold_toward_centroid: the hold of a lying rod or handle takes the part at the point
+        of its extent nearest the tool's centroid, lying_hold_end_margin_m (metres) inside
+        its ends, where the tool's weight turns it least in the hand (a hammer's head, an
+        umbrella's canopy); False: the middle of the part's extent.
     click_centre: click of a surface (a mouse button): p1 moves to the middle of the part's
         extent along the frame's x and y (5th-95th percentile) and onto the part's surface
         there (_surface_centre), where the finger presses a button; the snapped centroid
@@ -139,6 +143,8 @@ class FrameFitParams:
     upright_rod_deg: float = 20.0
     top_percentile: float = 95.0
     lying_handle_from_above: bool = True
+    lying_hold_toward_centroid: bool = True
+    lying_hold_end_margin_m: float = 0.02
     click_centre: bool = True
     open_at_centre: bool = True
 
@@ -324,6 +330,21 @@ def _slice_axis(points: np.ndarray, axis: np.ndarray, up: np.ndarray, min_points
     centres = np.asarray(centres)
     line = pca(centres).axes[0]
     return (line if line @ axis >= 0 else -line), centres.mean(axis=0)
+
+
+def _along_lying_part(part_points: np.ndarray, object_points: np.ndarray, p1: np.ndarray,
+                      axis: np.ndarray, params: FrameFitParams) -> np.ndarray:
+    """p1 moved along a lying part's axis to where a hand from above takes it: the middle of
+    the part's extent (5th-95th percentile), or, with lying_hold_toward_centroid, the point of
+    that extent nearest the tool's centroid, at least lying_hold_end_margin_m inside its ends
+    (the middle where the part is shorter than twice the margin)."""
+    low, high = np.percentile(part_points @ axis, [5, 95])
+    target = 0.5 * (low + high)
+    inner_low = low + params.lying_hold_end_margin_m
+    inner_high = high - params.lying_hold_end_margin_m
+    if params.lying_hold_toward_centroid and inner_low <= inner_high:
+        target = float(np.clip(object_points.mean(axis=0) @ axis, inner_low, inner_high))
+    return p1 + (target - p1 @ axis) * axis
 
 
 def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, axis: np.ndarray,
@@ -541,8 +562,7 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
             # visible side, and the centroid itself lie up to 1.3 cm and 1 cm along the rod
             # from the mesh part's middle on the benchmark fields, the extent's middle within
             # 5 mm), at a high percentile of height, not the highest point (a stray Gaussian)
-            low, high = np.percentile(part_points @ rod, [5, 95])
-            p1 = p1 + (0.5 * (low + high) - p1 @ rod) * rod
+            p1 = _along_lying_part(part_points, object_points, p1, rod, params)
             p1 = _top_above(part_points, p1, up, rod, params.neighbourhood_m / 2,
                             params.top_percentile)
     elif z_rule in ("radial", "radial_tool"):
@@ -555,8 +575,7 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
                                                up, params.neighbourhood_m / 2)
         lying = abs(axis @ up) < math.sin(math.radians(LYING_HANDLE_DEG))
         if kappa == "hold" and params.lying_handle_from_above and lying:
-            low, high = np.percentile(part_points @ axis, [5, 95])
-            p1 = p1 + (0.5 * (low + high) - p1 @ axis) * axis
+            p1 = _along_lying_part(part_points, object_points, p1, axis, params)
             p1 = _top_above(part_points, p1, up, axis, params.neighbourhood_m / 2,
                             params.top_percentile)
             notes.update(lying_handle=True)

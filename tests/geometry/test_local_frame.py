@@ -60,13 +60,14 @@ def test_hold_lying_rod_takes_p1_at_its_top_not_at_a_stray_point_above():
     highest = local_frame("hold", "rod", points, points, p1,
                           params=FrameFitParams(top_percentile=100.0))
     assert np.allclose(highest.p1, stray[0])
-    # p1 goes to the middle of the part's extent along the rod (the queried point, a
-    # centroid snapped to any surface Gaussian, lies 2.8 cm along it here), and stays there:
-    # the ridge point at the percentile may lie anywhere within 2 cm along the rod
+    # without the centroid rule p1 goes to the middle of the part's extent along the rod (the
+    # queried point, a centroid snapped to any surface Gaussian, lies 2.8 cm along it here),
+    # and stays there: the ridge point at the percentile may lie anywhere within 2 cm along it
     part = wide[(wide[:, 0] >= -0.02) & (wide[:, 0] <= 0.04)]
     queried = part[np.argmin(np.abs(part[:, 0] + 0.018) + np.abs(part[:, 1] + 0.02))]
     middle = 0.5 * sum(np.percentile(part[:, 0], [5, 95]))
-    kept = local_frame("hold", "rod", wide, part, queried)
+    kept = local_frame("hold", "rod", wide, part, queried,
+                       params=FrameFitParams(lying_hold_toward_centroid=False))
     assert abs(kept.p1[0] - middle) < 0.004 and kept.p1[2] > 0.039
 
 
@@ -276,18 +277,46 @@ def test_top_down_rows_move_p1_to_the_top_of_the_rod():
     tool = synthetic.hammer()
     side = np.cross(np.array([0, 0, 1.0]), tool["handle_axis"])
     p1_side = tool["handle_centre"] - 0.03 * tool["handle_axis"] + tool["radius_m"] * side
-    fitted = local_frame("hold", "rod", tool["points"], tool["points"][tool["part"]], p1_side)
+    middle_rule = FrameFitParams(lying_hold_toward_centroid=False)
+    fitted = local_frame("hold", "rod", tool["points"], tool["points"][tool["part"]], p1_side,
+                         params=middle_rule)
     top = tool["handle_centre"][2] + tool["radius_m"]
     assert fitted.p1[2] == pytest.approx(top, abs=0.003)
     along = tool["points"][tool["part"]] @ tool["handle_axis"]   # the handle's middle,
     middle = 0.5 * sum(np.percentile(along, [5, 95]))            # not 3 cm along at p1_side
     assert abs(fitted.p1 @ tool["handle_axis"] - middle) < 0.005
     # a lying handle is taken at the same top; the published radial rule keeps p1
-    handle = local_frame("hold", "handle", tool["points"], tool["points"][tool["part"]], p1_side)
+    handle = local_frame("hold", "handle", tool["points"], tool["points"][tool["part"]], p1_side,
+                         params=middle_rule)
     np.testing.assert_allclose(handle.p1, fitted.p1, atol=0.003)
     kept = local_frame("hold", "handle", tool["points"], tool["points"][tool["part"]], p1_side,
                        params=FrameFitParams(lying_handle_from_above=False))
     np.testing.assert_array_equal(kept.p1, p1_side)
+
+
+def test_a_lying_hold_moves_toward_the_heavy_end_and_stays_inside_the_part():
+    """The hammer's head pulls the tool's centroid along the handle: p1 moves there; a head
+    heavy enough to pull the centroid past the handle's end leaves p1 the end margin inside
+    the handle's extent; a rod alone keeps p1 at its middle."""
+    tool = synthetic.hammer()
+    axis, part = tool["handle_axis"], tool["points"][tool["part"]]
+    low, high = np.percentile(part @ axis, [5, 95])
+    middle = 0.5 * (low + high)
+    centroid = tool["points"].mean(axis=0) @ axis
+    assert low + 0.02 < centroid < high - 0.02 and centroid > middle + 0.03
+    for tau in ("rod", "handle"):
+        fitted = local_frame("hold", tau, tool["points"], part, tool["p1"])
+        assert fitted.p1 @ axis == pytest.approx(centroid, abs=0.004)
+        assert fitted.p1[2] == pytest.approx(tool["handle_centre"][2] + tool["radius_m"], abs=0.003)
+    heavy = np.vstack([tool["points"]] + [tool["points"][~tool["part"]]] * 6)
+    assert heavy.mean(axis=0) @ axis > high - 0.02
+    clamped = local_frame("hold", "rod", heavy, part, tool["p1"])
+    assert clamped.p1 @ axis == pytest.approx(high - 0.02, abs=0.004)
+    deeper = local_frame("hold", "rod", heavy, part, tool["p1"],
+                         params=FrameFitParams(lying_hold_end_margin_m=0.05))
+    assert deeper.p1 @ axis == pytest.approx(high - 0.05, abs=0.004)
+    rod_alone = local_frame("hold", "rod", part, part, tool["p1"])
+    assert rod_alone.p1 @ axis == pytest.approx(middle, abs=0.004)
 
 
 def test_hold_standing_grip_is_taken_from_behind_the_tools_bulk():

@@ -85,3 +85,26 @@ def test_open_keypoint_sits_on_the_axis_at_the_parts_outer_face(tool, part):
     outward = -frame[:, 2]                       # z points into the tool
     assert abs(p1 @ outward - (vertices @ outward).max()) < 1e-9
     assert (p1 - centre) @ outward > 0.005       # the face, well above the part's centre
+
+
+def test_lying_hold_keypoint_moves_toward_the_tools_centroid_as_the_frame_does():
+    """The hammer's ideal hold sits on its handle toward the head, as the frame stage's
+    lying_hold_toward_centroid rule takes it, at least the end margin inside the handle."""
+    import trimesh
+
+    objects, _, _, _ = combination_case("hold", "hammer")
+    pose = np.asarray(objects[0]["world_from_object"])
+    entry = load_kb().entries["hold_hammer"]
+    p1, frame = ideal_keypoint("hold", "hammer", entry.tau, entry.g_a, pose)
+    hammer = get_object("hammer")
+    axis = frame[:, 1]
+
+    def along(mesh):
+        return (trimesh.sample.sample_surface(mesh, 20000, seed=0)[0] @ pose[:3, :3].T
+                + pose[:3, 3]) @ axis
+
+    low, high = np.percentile(along(hammer.part_mesh(entry.g_a)), [5, 95])
+    whole = along(trimesh.util.concatenate([hammer.part_mesh(p) for p in hammer.parts])).mean()
+    toward = np.sign(whole - 0.5 * (low + high))
+    assert toward * (p1 @ axis - 0.5 * (low + high)) > 0.05
+    assert low + 0.02 - 1e-6 <= p1 @ axis <= high - 0.02 + 1e-6
