@@ -4,7 +4,7 @@ import pytest
 
 from stages.geometry import synthetic
 from stages.geometry.keypoints import HandTemplate, template_keypoints
-from stages.geometry.local_frame import local_frame
+from stages.geometry.local_frame import FrameFitParams, local_frame
 from stages.metrics.lsr import (LsrParams, LsrVerdict, ground_truth_axes,
                                 ground_truth_from_points, lsr_table, lsr_trial,
                                 oracle_geometry_trial)
@@ -37,19 +37,25 @@ def hammer_gt():
     return tool, gt
 
 
-def _estimate(tool, kappa, tau):
-    fitted = local_frame(kappa, tau, tool["points"], tool["points"][tool["part"]], tool["p1"])
+def _estimate(tool, kappa, tau, params=FrameFitParams()):
+    fitted = local_frame(kappa, tau, tool["points"], tool["points"][tool["part"]], tool["p1"],
+                         params=params)
     p2, p3 = template_keypoints(fitted.p1, fitted.world_from_local, TEMPLATE)
     return fitted.world_from_local, p2, p3
 
 
-def test_fitted_frames_succeed_on_the_hammer(hammer_gt):
+@pytest.mark.parametrize("toward_centroid,max_error_deg", [(False, 5.0), (True, 8.0)])
+def test_fitted_frames_succeed_on_the_hammer(hammer_gt, toward_centroid, max_error_deg):
+    """At the handle's middle the fitted axes are within 5 deg; toward the head, 8 cm from the
+    middle, a handle's radial z takes the line fit's small vertical tilt times that distance
+    (6.6 deg here; the LSR allows 25)."""
     tool, gt = hammer_gt
+    params = FrameFitParams(lying_hold_toward_centroid=toward_centroid)
     for kappa, tau in (("hold", "rod"), ("hold", "handle")):
-        rot, p2, p3 = _estimate(tool, kappa, tau)
+        rot, p2, p3 = _estimate(tool, kappa, tau, params)
         verdict = lsr_trial(kappa, tau, tool["p1"], p2, p3, rot, gt)
         assert verdict.success, (kappa, tau, verdict)
-        assert verdict.z_error_deg < 5 and verdict.y_error_deg < 5
+        assert verdict.z_error_deg < max_error_deg and verdict.y_error_deg < max_error_deg
 
 
 def test_each_check_can_fail(hammer_gt):
