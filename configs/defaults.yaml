@@ -115,7 +115,7 @@ query:  # read by stage `query` (stages.query)
   object_min_points: 10  # DBSCAN core count of the tool's Gaussians.
   part_eps_m: 0.02  # DBSCAN neighbourhood radius of the part's Gaussians, metres.
   part_min_points: 8  # DBSCAN core count of the part's Gaussians (published: 15, for GPU splats with ~10x our Gaussians; a mug handle of our 30k-Gaussian fields has ~30).
-  part_min_points_fallback: 4  # Core count of a second try when no part cluster has part_min_points: a small part the views saw little has few Gaussians (the clutter drill's trigger: 7 of its tool's 1,329, its 5 most relevant among them), and a part the first try finds is never re-clustered (docs/results/lsr.md, session 34). 0 or >= part_min_points: no second try.
+  part_min_points_fallback: 4  # Core count of a second try when no part cluster has part_min_points: a small part the views saw little has few Gaussians (the clutter drill's trigger: 7 of its tool's 1,329, the tool's most relevant one among them), and a part the first try finds is never re-clustered (docs/results/lsr.md, session 34). 0 or >= part_min_points: no second try.
   min_opacity: 0.1  # Gaussians less opaque than this are ignored (floaters), in [0, 1].
   cluster_score: sum  # How a cluster's confidence is computed from its members' relevance.
   object_ranking: vocabulary  # How the tool's clusters are ranked. "canonical": by their relevance against the canonical negatives (LERF). "vocabulary": against those and the names of the knowledge base's other tools, so the winner is the region that prefers this tool's name to every other tool's (a lying bottle in the clutter scene scored 0.8-0.9 against the canonical negatives for every tool name and won every query). The clusters' extent is the same.

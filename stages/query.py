@@ -52,7 +52,7 @@ class QueryParams:
     part_min_points_fallback: int = 4
     """Core count of a second try when no part cluster has part_min_points: a small part the
     views saw little has few Gaussians (the clutter drill's trigger: 7 of its tool's 1,329,
-    its 5 most relevant among them), and a part the first try finds is never re-clustered
+    the tool's most relevant one among them), and a part the first try finds is never re-clustered
     (docs/results/lsr.md, session 34). 0 or >= part_min_points: no second try."""
     min_opacity: float = 0.1
     """Gaussians less opaque than this are ignored (floaters), in [0, 1]."""

@@ -156,10 +156,10 @@ def ideal_keypoint(kappa: str, tool: str, tau: str, part: str, world_from_object
 
 
 def _lying_hold_place(obj, part: str, R: np.ndarray, t: np.ndarray, axis: np.ndarray) -> float:
-    """Where along ``axis`` (a coordinate, metres) the frame stage holds a lying part with its
-    default settings (FrameFitParams.lying_hold_toward_centroid): the point of the part's extent nearest the
-    tool's surface centroid, the end margin inside its ends. Surface samples stand in for the
-    Gaussians, which lie on the surface."""
+    """Where along ``axis`` (a coordinate, metres) the frame stage holds a lying part with
+    its default settings (FrameFitParams.lying_hold_toward_centroid): the point of the part's
+    extent nearest the tool's surface centroid, the end margin inside its ends. Surface
+    samples stand in for the Gaussians, which lie on the surface."""
     import trimesh
 
     from stages.geometry.local_frame import FrameFitParams
