@@ -332,8 +332,8 @@ def _slice_axis(points: np.ndarray, axis: np.ndarray, up: np.ndarray, min_points
     return (line if line @ axis >= 0 else -line), centres.mean(axis=0)
 
 
-def _along_lying_part(part_points: np.ndarray, object_points: np.ndarray, p1: np.ndarray,
-                      axis: np.ndarray, params: FrameFitParams) -> np.ndarray:
+def lying_hold_point(part_points: np.ndarray, object_points: np.ndarray, p1: np.ndarray,
+                     axis: np.ndarray, params: FrameFitParams) -> np.ndarray:
     """p1 moved along a lying part's axis to where a hand from above takes it: the middle of
     the part's extent (5th-95th percentile), or, with lying_hold_toward_centroid, the point of
     that extent nearest the tool's centroid, at least lying_hold_end_margin_m inside its ends
@@ -562,7 +562,7 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
             # visible side, and the centroid itself lie up to 1.3 cm and 1 cm along the rod
             # from the mesh part's middle on the benchmark fields, the extent's middle within
             # 5 mm), at a high percentile of height, not the highest point (a stray Gaussian)
-            p1 = _along_lying_part(part_points, object_points, p1, rod, params)
+            p1 = lying_hold_point(part_points, object_points, p1, rod, params)
             p1 = _top_above(part_points, p1, up, rod, params.neighbourhood_m / 2,
                             params.top_percentile)
     elif z_rule in ("radial", "radial_tool"):
@@ -575,7 +575,7 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
                                                up, params.neighbourhood_m / 2)
         lying = abs(axis @ up) < math.sin(math.radians(LYING_HANDLE_DEG))
         if kappa == "hold" and params.lying_handle_from_above and lying:
-            p1 = _along_lying_part(part_points, object_points, p1, axis, params)
+            p1 = lying_hold_point(part_points, object_points, p1, axis, params)
             p1 = _top_above(part_points, p1, up, axis, params.neighbourhood_m / 2,
                             params.top_percentile)
             notes.update(lying_handle=True)

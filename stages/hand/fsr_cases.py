@@ -149,31 +149,27 @@ def ideal_keypoint(kappa: str, tool: str, tau: str, part: str, world_from_object
         else:  # lying: from above, p1 on the part's top, along it as the frame stage takes it
             z = -up
             y = _ortho(axis, z)
-            centre = centre + (_lying_hold_place(obj, part, R, t, axis) - centre @ axis) * axis
+            centre = _lying_hold_place(obj, part, R, t, axis, centre)
             near = pts[np.linalg.norm((pts - centre)[:, :2], axis=1) < 0.01]
             p1 = np.array([centre[0], centre[1], (near if len(near) else pts)[:, 2].max()])
     return p1, np.column_stack([np.cross(y, z), y, z])
 
 
-def _lying_hold_place(obj, part: str, R: np.ndarray, t: np.ndarray, axis: np.ndarray) -> float:
-    """Where along ``axis`` (a coordinate, metres) the frame stage holds a lying part with
-    its default settings (FrameFitParams.lying_hold_toward_centroid): the point of the part's
-    extent nearest the tool's surface centroid, the end margin inside its ends. Surface
-    samples stand in for the Gaussians, which lie on the surface."""
+def _lying_hold_place(obj, part: str, R: np.ndarray, t: np.ndarray, axis: np.ndarray,
+                      centre: np.ndarray) -> np.ndarray:
+    """``centre`` [3] moved along ``axis`` to where the frame stage, with its default settings,
+    holds a lying part (local_frame.lying_hold_point); surface samples of the part and of the
+    whole tool stand in for the Gaussians, which lie on the surface."""
     import trimesh
 
-    from stages.geometry.local_frame import FrameFitParams
+    from stages.geometry.local_frame import FrameFitParams, lying_hold_point
 
-    def along(mesh) -> np.ndarray:
-        return trimesh.sample.sample_surface(mesh, 20000, seed=0)[0] @ R.T @ axis + t @ axis
+    def samples(mesh) -> np.ndarray:
+        return trimesh.sample.sample_surface(mesh, 20000, seed=0)[0] @ R.T + t
 
-    params = FrameFitParams()
-    low, high = np.percentile(along(obj.part_mesh(part)), [5, 95])
-    inner = (low + params.lying_hold_end_margin_m, high - params.lying_hold_end_margin_m)
-    if not params.lying_hold_toward_centroid or inner[0] > inner[1]:
-        return 0.5 * (low + high)
     whole = trimesh.util.concatenate([obj.part_mesh(p) for p in obj.parts])
-    return float(np.clip(along(whole).mean(), *inner))
+    return lying_hold_point(samples(obj.part_mesh(part)), samples(whole), centre, axis,
+                            FrameFitParams())
 
 
 def combination_case(kappa: str, tool: str) -> tuple[list[dict], str, dict, None]:
