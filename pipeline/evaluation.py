@@ -8,11 +8,11 @@ import datetime as dt
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from pipeline.api import BladaError
-from pipeline.config import list_scenes, load_config
+from pipeline.config import build_params, list_scenes, load_config
 from pipeline.runner import execute, resolve
 from pipeline.store import Store, default_root
 
@@ -30,6 +30,8 @@ class TaskRun:
     stages: dict
     records: dict
     error: str | None = None
+    config: dict = field(default_factory=dict)
+    """The run's parameters by section (its record's "config"), {} for a failed run."""
 
 
 def source_revision(repo: Path = REPO) -> str:
@@ -81,7 +83,8 @@ def run_task(store: Store, scene: str, task: dict, overrides: tuple[str, ...], u
         return TaskRun(scene, instruction or "", task, variant, {}, {}, str(exc))
     records = {name: store.load(name, info["key"]).record for name, info in record["stages"].items()
                if name in ("capture", "klp", "sfm", "splat", "query", "frame", "grasp", "sim")}
-    return TaskRun(scene, instruction or "", task, variant, record["stages"], records)
+    return TaskRun(scene, instruction or "", task, variant, record["stages"], records,
+                   config=record.get("config", {}))
 
 
 def prefetch_fields(store: Store, scenes, quick: bool, workers: int) -> list[dict]:
@@ -145,6 +148,13 @@ def eval_lsr(store: Store, scenes, quick: bool, overrides: tuple[str, ...] = ())
     return out
 
 
+def frame_fit(frame_section: dict | None):
+    """The FrameFitParams of a run's frame section (its record's config), None without one."""
+    from stages.frame import FrameParams
+
+    return build_params(FrameParams, frame_section, "frame").fit() if frame_section else None
+
+
 def eval_fsr(store: Store, scenes, quick: bool, trials: int | None = None,
              overrides: tuple[str, ...] = ()) -> dict:
     ev = _evaluation()
@@ -167,7 +177,8 @@ def eval_fsr(store: Store, scenes, quick: bool, trials: int | None = None,
                        grasp_key=tr.stages["grasp"]["key"][:12])
             if tr.records["capture"].get("synthetic", True):    # annotations: an upper bound
                 try:
-                    bound = ev.fsr_of_ideal(tr.records["capture"], tr.records["klp"], trials)
+                    bound = ev.fsr_of_ideal(tr.records["capture"], tr.records["klp"], trials,
+                                            fit=frame_fit(tr.config.get("frame")))
                     row.update(fsr_gt_keypoints=bound["fsr"],
                                hold_rate_gt_keypoints=bound.get("hold_rate"))
                 except (KeyError, StopIteration) as exc:      # no annotation for this task

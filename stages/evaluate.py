@@ -62,16 +62,18 @@ def fsr_per_intent(rows: list[dict], rate_key: str = "fsr") -> list[dict]:
     return per_intent(rows, rate_key)
 
 
-def fsr_of_ideal(capture_record: dict, klp_record: dict, trials: int, seed: int = 0) -> dict:
+def fsr_of_ideal(capture_record: dict, klp_record: dict, trials: int, seed: int = 0,
+                 fit=None) -> dict:
     """Upper bound of a task's FSR: the same trials (seed, jitter, friction) with the grasp
     built from the ground-truth keypoint and local frame of the task's part in the same scene
     (stages.hand.fsr_cases.scene_ideal_grasp) and the pipeline's own sextuple, so that only the
-    localisation differs from fsr_of_grasp."""
+    localisation differs from fsr_of_grasp. fit: the run's FrameFitParams, whose rules the
+    ground truth follows (where a lying part is held); None: the frame stage's defaults."""
     from stages.hand.execute import evaluate_fsr
     from stages.hand.fsr_cases import scene_ideal_grasp
 
     objects = capture_record["objects"]
-    grasp = scene_ideal_grasp(objects, klp_record["tool"], klp_record)
+    grasp = scene_ideal_grasp(objects, klp_record["tool"], klp_record, fit)
     return evaluate_fsr(objects, klp_record["tool"], grasp, trials=trials, seed=seed)
 
 

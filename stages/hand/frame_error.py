@@ -98,6 +98,7 @@ def variants(ideal: dict, grasp: dict) -> dict[str, dict]:
 
 
 def diagnose(store: Store, grasp_key: str, trials: int = 10, seed: int = 0) -> dict:
+    from pipeline.evaluation import frame_fit
     from stages.hand.fsr_cases import scene_ideal_grasp
 
     key = find_key(store, "grasp", grasp_key)
@@ -106,7 +107,9 @@ def diagnose(store: Store, grasp_key: str, trials: int = 10, seed: int = 0) -> d
     tool = store.load("klp", upstream(store, "grasp", key, "klp")).record["tool"]
     sextuple = {"tool": tool, **{k: grasp[k] for k in ("g_a", "g_t", "g_f", "g_r", "kappa",
                                                        "tau")}}
-    ideal = scene_ideal_grasp(capture["objects"], tool, sextuple)
+    # the ground truth follows the frame rules this grasp's frame stage ran with
+    fit = frame_fit(store.meta("frame", upstream(store, "grasp", key, "frame")).get("params"))
+    ideal = scene_ideal_grasp(capture["objects"], tool, sextuple, fit)
     rotvec, shift = wrist_error(ideal, grasp)
     rows = []
     for name, g in variants(ideal, grasp).items():

@@ -92,8 +92,8 @@ def _ortho(y: np.ndarray, z: np.ndarray) -> np.ndarray:
     return _unit(y - (y @ z) * z)
 
 
-def ideal_keypoint(kappa: str, tool: str, tau: str, part: str, world_from_object: np.ndarray
-                   ) -> tuple[np.ndarray, np.ndarray]:
+def ideal_keypoint(kappa: str, tool: str, tau: str, part: str, world_from_object: np.ndarray,
+                   fit=None) -> tuple[np.ndarray, np.ndarray]:
     """Ground-truth p1 [3] and local frame [3, 3] (columns x, y, z; world) of a task, from the
     object annotations by the rules of stages/geometry/local_frame.py (docs/LSR.md):
 
@@ -104,6 +104,9 @@ def ideal_keypoint(kappa: str, tool: str, tau: str, part: str, world_from_object
     surface where the functional fingertip lands; a lying part is taken from above (z = down,
     y = its axis), a standing one from behind (z = the tool's forward axis, or the object's x,
     made orthogonal to its axis; y = the axis, up).
+
+    fit: the frame stage's FrameFitParams whose rules the ground truth follows (where a lying
+    part is held); None: its defaults.
     """
     from stages.scene.objects import get_object
 
@@ -149,17 +152,18 @@ def ideal_keypoint(kappa: str, tool: str, tau: str, part: str, world_from_object
         else:  # lying: from above, p1 on the part's top, along it as the frame stage takes it
             z = -up
             y = _ortho(axis, z)
-            centre = _lying_hold_place(obj, part, R, t, axis, centre)
+            centre = _lying_hold_place(obj, part, R, t, axis, centre, fit)
             near = pts[np.linalg.norm((pts - centre)[:, :2], axis=1) < 0.01]
             p1 = np.array([centre[0], centre[1], (near if len(near) else pts)[:, 2].max()])
     return p1, np.column_stack([np.cross(y, z), y, z])
 
 
 def _lying_hold_place(obj, part: str, R: np.ndarray, t: np.ndarray, axis: np.ndarray,
-                      centre: np.ndarray) -> np.ndarray:
-    """``centre`` [3] moved along ``axis`` to where the frame stage, with its default settings,
-    holds a lying part (local_frame.lying_hold_point); surface samples of the part and of the
-    whole tool stand in for the Gaussians, which lie on the surface."""
+                      centre: np.ndarray, fit=None) -> np.ndarray:
+    """``centre`` [3] moved along ``axis`` to where the frame stage, with settings ``fit``
+    (FrameFitParams; None: the defaults), holds a lying part (local_frame.lying_hold_point);
+    surface samples of the part and of the whole tool stand in for the Gaussians, which lie
+    on the surface."""
     import trimesh
 
     from stages.geometry.local_frame import FrameFitParams, lying_hold_point
@@ -169,7 +173,7 @@ def _lying_hold_place(obj, part: str, R: np.ndarray, t: np.ndarray, axis: np.nda
 
     whole = trimesh.util.concatenate([obj.part_mesh(p) for p in obj.parts])
     return lying_hold_point(samples(obj.part_mesh(part)), samples(whole), centre, axis,
-                            FrameFitParams())
+                            FrameFitParams() if fit is None else fit)
 
 
 def combination_case(kappa: str, tool: str) -> tuple[list[dict], str, dict, None]:
@@ -191,13 +195,14 @@ def combination_case(kappa: str, tool: str) -> tuple[list[dict], str, dict, None
     return scene, tool, grasp, None
 
 
-def scene_ideal_grasp(objects: list[dict], tool: str, sextuple: dict) -> dict:
+def scene_ideal_grasp(objects: list[dict], tool: str, sextuple: dict, fit=None) -> dict:
     """The ground-truth-keypoint grasp (ideal_keypoint, the grasp type's template) of a task
     in a scene: objects as in the capture record, sextuple with g_a, g_t, g_f, g_r, tau and
-    kappa (the klp record's keys). Same record keys as the grasp stage's."""
+    kappa (the klp record's keys), fit the run's FrameFitParams (None: the defaults). Same
+    record keys as the grasp stage's."""
     obj = next(o for o in objects if o["name"] == tool)
     p1, frame = ideal_keypoint(sextuple["kappa"], tool, sextuple["tau"], sextuple["g_a"],
-                               np.asarray(obj["world_from_object"], dtype=np.float64))
+                               np.asarray(obj["world_from_object"], dtype=np.float64), fit)
     grasp = grasp_from_keypoint(p1, frame, sextuple["g_a"], sextuple["kappa"],
                                 grasp_type=sextuple["g_t"], finger=sextuple["g_r"],
                                 force=sextuple["g_f"])

@@ -108,3 +108,28 @@ def test_lying_hold_keypoint_moves_toward_the_tools_centroid_as_the_frame_does()
     toward = np.sign(whole - 0.5 * (low + high))
     assert toward * (p1 @ axis - 0.5 * (low + high)) > 0.05
     assert low + 0.02 - 1e-6 <= p1 @ axis <= high - 0.02 + 1e-6
+
+
+def test_the_ground_truth_hold_follows_a_runs_frame_rules():
+    """A run with frame.lying_hold_toward_centroid off gets its upper bound from the same rule:
+    the ideal hammer hold goes back to the middle of the handle, and the eval's conversion of
+    the run's frame section gives the frame stage's own settings."""
+    import dataclasses
+
+    from pipeline.evaluation import frame_fit
+    from stages.frame import FrameParams
+    from stages.geometry.local_frame import FrameFitParams
+
+    objects, _, _, _ = combination_case("hold", "hammer")
+    pose = np.asarray(objects[0]["world_from_object"])
+    entry = load_kb().entries["hold_hammer"]
+    section = dataclasses.asdict(FrameParams(lying_hold_toward_centroid=False))
+    fit = frame_fit(section)
+    assert fit == FrameFitParams(lying_hold_toward_centroid=False)
+    assert frame_fit(None) is None
+    default, _ = ideal_keypoint("hold", "hammer", entry.tau, entry.g_a, pose)
+    middle, frame = ideal_keypoint("hold", "hammer", entry.tau, entry.g_a, pose, fit)
+    handle = get_object("hammer").part_mesh(entry.g_a).vertices @ pose[:3, :3].T + pose[:3, 3]
+    axis = frame[:, 1]
+    centre = handle.mean(0) @ axis
+    assert abs(middle @ axis - centre) < abs(default @ axis - centre) - 0.03
