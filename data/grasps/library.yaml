@@ -197,6 +197,14 @@ lying_scoop:
     force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
     sweep_m: [0.0, 0.0, -0.06]
   parts:
+    pliers_handle:   # flatter (14 mm tall): the table closer, fingers to their limit, a shorter sweep
+      tilt_deg: 6.5
+      table_depth_m: -0.061
+      p1_in_hand: [-0.036, 0.0, -0.13]
+      preshape: [1.30, 0.30, 0.50, 0.50, 0.50, 0.50]
+      targets: [1.30, 0.52, 1.34, 1.34, 1.34, 1.34]
+      force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
+      sweep_m: [0.0, 0.0, -0.05]
     hammer_handle:   # less tilt, fingers to their limit: 0.4 against the default's 0.1-0.4
       tilt_deg: 2.0
       table_depth_m: -0.063

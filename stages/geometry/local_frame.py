@@ -16,7 +16,8 @@ the tool (z points from p1 into the tool) and results are deterministic:
 |                | (flat: the narrow end away from the |                                       |
 |                | rest of the tool, or straight       |                                       |
 |                | opposite a rest >= 2 cm off the     |                                       |
-|                | axis; round: opposite the rest)     |                                       |
+|                | axis; round: opposite the rest); a  |                                       |
+|                | lying one: down from its top        |                                       |
 | hold, knob     | surface normal at p1, inward        | tangential: major in-plane part axis  |
 | hold, surface  | surface normal at p1, inward        | major in-plane axis of the part       |
 | press, handle  | tool forward axis: upright tool: the| handle axis: major axis of the grip   |
@@ -108,9 +109,11 @@ class FrameFitParams:
         scene's hammer: 1 cm above its handle's top).
     lying_handle_from_above: hold of a handle lying on the table (its fitted axis within
         LYING_HANDLE_DEG of horizontal): p1 moves to the middle of the part's extent and onto
-        its top as for a lying rod, so that the radial z points down and the hand comes from
-        above (the table scoop); False: radial at the queried p1, which from a handle's side
-        sends the hand along the table top (the clutter's pliers: p3 1 cm under it).
+        its top as for a lying rod, and z points straight down (orthogonal to the axis), so
+        that the hand comes from above (the table scoop) whatever the handle's cross-section
+        (the pliers' two grips: the radial at a grip leaned 40-90 deg off the vertical);
+        False: radial at the queried p1, which from a handle's side sends the hand along the
+        table top (the clutter's pliers: p3 1 cm under it).
     lying_hold_toward_centroid: the hold of a lying rod or handle takes the part at the point
         of its extent nearest the tool's centroid, lying_hold_end_margin_m (metres) inside
         its ends, where the tool's weight turns it least in the hand (a hammer's head, an
@@ -355,7 +358,12 @@ def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, axis: np.ndar
     the height of their ``percentile`` (100: the highest). A lower percentile so stays on top
     of the rod instead of sliding down its flank, and p1 keeps its place along the rod (the
     point at the percentile itself lies anywhere within radius_m along it: 1.5 cm on the
-    flashlight)."""
+    flashlight).
+
+    A part of two bars side by side with a gap between them (the grips of a pair of pliers:
+    no point within a quarter of radius_m of the middle of the crossing's 10th-90th
+    percentile span) is taken in that middle, at that percentile of the heights of the points
+    near p1: the hand then centres on the pair, not on whichever grip has more points."""
     d = points - p1
     across = np.cross(up, axis)
     across /= max(np.linalg.norm(across), 1e-12)
@@ -363,8 +371,12 @@ def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, axis: np.ndar
     if not near.any():
         return p1
     offset = d @ across
-    ridge = float(np.median(offset[near]))
-    candidates = points[near & (np.abs(offset - ridge) <= radius_m / 4)]
+    quarter = radius_m / 4
+    low, high = np.percentile(offset[near], [10, 90])
+    middle = 0.5 * float(low + high)
+    gap = high - low > 2 * quarter and not np.any(near & (np.abs(offset - middle) <= quarter))
+    ridge = middle if gap else float(np.median(offset[near]))
+    candidates = points[near] if gap else points[near & (np.abs(offset - ridge) <= quarter)]
     if not len(candidates):
         return p1
     heights = candidates @ up
@@ -372,6 +384,8 @@ def _top_above(points: np.ndarray, p1: np.ndarray, up: np.ndarray, axis: np.ndar
     rank = int(round(float(np.clip(percentile, 0.0, 100.0)) / 100.0 * (len(order) - 1)))
     target = p1 + ridge * across
     target = target + (heights[order[rank]] - target @ up) * up
+    if gap:
+        return target
     return candidates[int(np.argmin(np.linalg.norm(candidates - target, axis=1)))].copy()
 
 
@@ -580,7 +594,9 @@ def local_frame(kappa: str, tau: str, object_points: np.ndarray, part_points: np
                             params.top_percentile)
             notes.update(lying_handle=True)
         radial = _project_out(p1 - centre, axis)
-        if np.linalg.norm(radial) < 0.3 * radius:              # p1 on the axis: from above
+        if notes.get("lying_handle") or np.linalg.norm(radial) < 0.3 * radius:
+            # a lying handle is scooped from above (lying_handle_from_above); p1 on the axis
+            # has no radial direction
             z = unit(_project_out(-up, axis))
         else:
             z = -unit(radial)

@@ -90,6 +90,30 @@ def test_hold_handle_z_radial_on_top_and_on_the_side():
     assert fitted.p1[2] > p1_side[2] + 0.5 * tool["radius_m"]
 
 
+def test_a_lying_handle_of_two_grips_is_taken_from_above_at_their_middle():
+    """A pair of pliers' handle: two grips side by side with a gap between them, one seen by
+    more points. The median crossing lies on the better-seen grip, and the radial there leans
+    far off the vertical; the hold instead takes the middle of the pair at the grips' top,
+    and the hand comes straight down (the table scoop), as for a round handle."""
+    rng = np.random.default_rng(5)
+    radius = 0.007
+    grip_a = synthetic.cylinder_surface(rng, [-0.06, 0.013, radius], [1.0, 0.0, 0.0], radius, 0.12)
+    grip_b = synthetic.cylinder_surface(rng, [-0.06, -0.013, radius], [1.0, 0.0, 0.0], radius, 0.12)
+    handle = np.vstack([grip_a, grip_b[::2]])        # grip b seen by half as many points
+    queried = grip_a[np.argmin(np.abs(grip_a[:, 0] + 0.06) + np.abs(grip_a[:, 2] - radius))]
+    fitted = local_frame("hold", "handle", handle, handle, queried,
+                         params=FrameFitParams(lying_hold_toward_centroid=False))
+    assert fitted.z_rule == "radial"
+    assert _deg(fitted.world_from_local[:, 2], DOWN) < 2
+    assert abs(fitted.p1[1]) < 0.003                          # between the grips
+    assert fitted.p1[2] > 1.6 * radius                        # at their top
+    # one round handle keeps its p1 on a point of its ridge
+    rod = local_frame("hold", "handle", grip_a, grip_a, queried,
+                      params=FrameFitParams(lying_hold_toward_centroid=False))
+    assert np.any(np.all(np.isclose(grip_a, rod.p1), axis=1))
+    assert abs(rod.p1[1] - 0.013) < 0.004 and _deg(rod.world_from_local[:, 2], DOWN) < 5
+
+
 def test_hold_standing_rod_keeps_the_hand_upright():
     """Held from the side by its upper half (a part above the tool's centroid), a standing
     rod still gets y up: the hand is not turned upside down."""
