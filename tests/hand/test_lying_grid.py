@@ -88,6 +88,19 @@ def test_the_sweep_is_what_lifts_the_lying_flashlight(flashlight):
     assert not closed.verdict["checks"]["held_2s"] and closed.verdict["rise_m"] < 0.05
 
 
+def test_the_pliers_own_scoop_lifts_them_where_the_default_does_not():
+    """The pliers' handle has its own library posture (table closer, fingers at their limit,
+    shorter sweep): on the nominal lying pliers it lifts them and keeps them through the
+    six gravity directions; the default posture leaves them on the table."""
+    pliers = load_case("hold_pliers")
+    assert lying_scoop(pliers.grasp) == scoop_posture("pliers_handle") != scoop_posture(None)
+    own = execute_grasp(pliers.objects, pliers.target, pliers.grasp, NOMINAL).verdict
+    assert own["success"] and own["rise_m"] > 0.10
+    default = dict(pliers.grasp, scoop=scoop_posture(None).as_dict())
+    left = execute_grasp(pliers.objects, pliers.target, default, NOMINAL).verdict
+    assert not left["checks"]["held_2s"] and left["rise_m"] < 0.05
+
+
 def test_a_point_far_above_the_part_holds_nothing(flashlight):
     point = GridPoint(8.0, (-0.20, 0.005, -0.125), 0.3, 0.52, 0.5, 1.2, 10.0, -0.06)
     res = evaluate_point(flashlight, point, trials=1, seed=1)
