@@ -205,6 +205,14 @@ lying_scoop:
       targets: [1.30, 0.52, 1.34, 1.34, 1.34, 1.34]
       force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
       sweep_m: [0.0, 0.0, -0.05]
+    umbrella_handle:   # 1 cm further toward the handle's end, fingers to their limit: 0.6 against 0.1
+      tilt_deg: 4.0
+      table_depth_m: -0.064
+      p1_in_hand: [-0.036, 0.015, -0.12]
+      preshape: [1.30, 0.30, 0.50, 0.50, 0.50, 0.50]
+      targets: [1.30, 0.52, 1.34, 1.34, 1.34, 1.34]
+      force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
+      sweep_m: [0.0, 0.0, -0.06]
     hammer_handle:   # less tilt, fingers to their limit: 0.4 against the default's 0.1-0.4
       tilt_deg: 2.0
       table_depth_m: -0.063

@@ -101,6 +101,19 @@ def test_the_pliers_own_scoop_lifts_them_where_the_default_does_not():
     assert not left["checks"]["held_2s"] and left["rise_m"] < 0.05
 
 
+def test_the_umbrellas_own_scoop_keeps_it_in_six_directions_where_the_default_does_not():
+    """The umbrella's handle has its own posture (1 cm further toward the handle's end, fingers
+    at their limit): the nominal lying umbrella is lifted and stays in the hand in all six
+    gravity directions; with the default posture it is not even lifted."""
+    umbrella = load_case("hold_umbrella")
+    assert lying_scoop(umbrella.grasp) == scoop_posture("umbrella_handle")
+    own = execute_grasp(umbrella.objects, umbrella.target, umbrella.grasp, NOMINAL).verdict
+    assert own["success"] and own["checks"]["gravity_6dir"] and own["rise_m"] > 0.10
+    default = dict(umbrella.grasp, scoop=scoop_posture(None).as_dict())
+    left = execute_grasp(umbrella.objects, umbrella.target, default, NOMINAL).verdict
+    assert not left["success"] and not left["checks"]["gravity_6dir"]
+
+
 def test_a_point_far_above_the_part_holds_nothing(flashlight):
     point = GridPoint(8.0, (-0.20, 0.005, -0.125), 0.3, 0.52, 0.5, 1.2, 10.0, -0.06)
     res = evaluate_point(flashlight, point, trials=1, seed=1)
