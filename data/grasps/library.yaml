@@ -213,10 +213,10 @@ lying_scoop:
       targets: [1.30, 0.52, 1.34, 1.34, 1.34, 1.34]
       force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
       sweep_m: [0.0, 0.0, -0.06]
-    hammer_handle:   # less tilt, fingers to their limit: 0.4 against the default's 0.1-0.4
+    hammer_handle:   # less tilt, fingers to their limit, 1 cm toward the handle's end: 0.65 / 0.5 (seeds 0 / 5)
       tilt_deg: 2.0
-      table_depth_m: -0.063
-      p1_in_hand: [-0.034, 0.005, -0.125]
+      table_depth_m: -0.066
+      p1_in_hand: [-0.034, 0.015, -0.125]
       preshape: [1.30, 0.30, 0.50, 0.50, 0.50, 0.50]
       targets: [1.30, 0.52, 1.34, 1.34, 1.34, 1.34]
       force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]

@@ -114,6 +114,22 @@ def test_the_umbrellas_own_scoop_keeps_it_in_six_directions_where_the_default_do
     assert not left["success"] and not left["checks"]["gravity_6dir"]
 
 
+def test_the_hammers_scoop_keeps_it_toward_the_palm_where_its_earlier_one_did_not():
+    """The hammer handle's posture (session 36: 1 cm further toward the handle's end, the
+    table 3 mm lower) keeps the nominal hammer in all six gravity directions; its session-35
+    posture lifted it but lost it with gravity toward the palm (z_pi)."""
+    hammer = load_case("hold_hammer")
+    posture = lying_scoop(hammer.grasp)
+    assert posture == scoop_posture("hammer_handle")
+    own = execute_grasp(hammer.objects, hammer.target, hammer.grasp, NOMINAL).verdict
+    assert own["success"] and own["checks"]["gravity_6dir"]
+    earlier = replace(posture, table_depth_m=-0.063,
+                      p1_in_hand=(posture.p1_in_hand[0], 0.005, posture.p1_in_hand[2]))
+    lost = execute_grasp(hammer.objects, hammer.target,
+                         dict(hammer.grasp, scoop=earlier.as_dict()), NOMINAL).verdict
+    assert lost["checks"]["held_2s"] and not lost["checks"]["gravity"]["z_pi"]
+
+
 def test_a_point_far_above_the_part_holds_nothing(flashlight):
     point = GridPoint(8.0, (-0.20, 0.005, -0.125), 0.3, 0.52, 0.5, 1.2, 10.0, -0.06)
     res = evaluate_point(flashlight, point, trials=1, seed=1)
