@@ -116,8 +116,8 @@ def test_the_umbrellas_own_scoop_keeps_it_in_six_directions_where_the_default_do
 
 def test_the_hammers_scoop_keeps_it_toward_the_palm_where_its_earlier_one_did_not():
     """The hammer handle's posture (session 36: 1 cm further toward the handle's end, the
-    table 3 mm lower) keeps the nominal hammer in all six gravity directions; its session-35
-    posture lifted it but lost it with gravity toward the palm (z_pi)."""
+    table 3 mm lower) keeps the nominal hammer in all six gravity directions; its earlier
+    posture (sessions 21-35) lifted it but lost it with gravity toward the palm (z_pi)."""
     hammer = load_case("hold_hammer")
     posture = lying_scoop(hammer.grasp)
     assert posture == scoop_posture("hammer_handle")
