@@ -44,7 +44,8 @@ class SimParams:
     pregrasp_offset_m: float = 0.10
     """Pre-grasp distance back along the approach axis, metres."""
     gravity_test: bool = True
-    """Apply gravity from six directions after the hold (DexGraspNet protocol)."""
+    """Apply gravity from six directions after the hold (DexGraspNet protocol: the lifted one,
+    its reverse and the four orthogonal to it)."""
     render: bool = True
     """Render the six-phase strip phases.png."""
     open_support: bool = True

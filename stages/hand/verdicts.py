@@ -3,7 +3,8 @@
 hold:  the object rose >= 10 cm and stayed within 1 cm of its grasp pose relative to the hand
        for the whole hold phase (2 s) without sinking more than 1 cm into the hand (contact
        penetration), then stayed in the hand under gravity from six
-       directions (DexGraspNet: identity, z pi, z +-pi/2, x +-pi/2 of the gravity vector).
+       directions: the lifted one, its reverse and the four orthogonal to it (DexGraspNet's
+       identity, z pi, z +-pi/2, x +-pi/2 test rotations, see gravity_directions).
 press/click: the functional joint travelled >= 50 % of its range beyond its rest value while
        the object was held; a click on a surface tool (a mouse, a switch) is made in place:
        the object stays on the table within 1 cm of where the coarse grasp left it instead.
@@ -54,13 +55,42 @@ def _hand_from_object(rollout: Rollout, index: int) -> np.ndarray:
     return np.linalg.inv(rollout.hand_pose[index]) @ rollout.object_pose[index]
 
 
-def gravity_test(scene: SimScene, target: str, params: VerdictParams) -> dict[str, bool]:
-    """Apply gravity (9.81 m/s^2) along the six DexGraspNet directions (+-x, +-y, +-z of the hand
-    frame, as rotations of the gravity the grasp was lifted against), the hand
-    fixed and the fingers at their current targets, starting each from the state at call time.
+GRAVITY_TESTS = {"identity": ("z", 0.0), "z_pi": ("z", np.pi), "z_+pi/2": ("z", np.pi / 2),
+                 "z_-pi/2": ("z", -np.pi / 2), "x_+pi/2": ("x", np.pi / 2),
+                 "x_-pi/2": ("x", -np.pi / 2)}
+"""DexGraspNet's six test rotations of the hand-object pair (grasp_generation/utils/
+isaac_validator.py), named by their axis and angle. There gravity points along the pair's -y,
+so these give gravity along -y, +y, +-x and +-z of the pair."""
 
-    The directions are defined in the hand base frame (the protocol rotates the object-hand
-    pair; rotating gravity instead is equivalent for a fixed hand).
+
+def gravity_directions(g_hand: np.ndarray) -> dict[str, np.ndarray]:
+    """The six gravity vectors of the test, in the hand base frame (m/s^2), for the gravity
+    g_hand [3] the grasp was lifted against (hand base frame).
+
+    DexGraspNet's rotations about z and x only span six directions because its gravity lies
+    along -y. Here the lifted gravity may lie along any hand axis (along -x for a palm-down
+    scoop, where x rotations would leave it unchanged), so the rotations act in a frame whose
+    -y is the lifted gravity and whose z is the hand's z made orthogonal to it (the hand's x
+    where z is nearly parallel): the lifted direction, its reverse and the four orthogonal
+    to it, every time. With g_hand along -y that frame is the hand's own."""
+    g = np.asarray(g_hand, float)
+    y_axis = -g / np.linalg.norm(g)
+    ref = np.array([0.0, 0.0, 1.0]) if abs(y_axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    z_axis = ref - (ref @ y_axis) * y_axis
+    z_axis /= np.linalg.norm(z_axis)
+    frame = np.column_stack([np.cross(y_axis, z_axis), y_axis, z_axis])
+    g_frame = frame.T @ g  # (0, -|g|, 0)
+    return {name: frame @ (_rot(axis, angle) @ g_frame)
+            for name, (axis, angle) in GRAVITY_TESTS.items()}
+
+
+def gravity_test(scene: SimScene, target: str, params: VerdictParams) -> dict[str, bool]:
+    """Apply gravity (9.81 m/s^2) along the six directions of gravity_directions (the lifted
+    one, its reverse and the four orthogonal to it, in the hand base frame), the hand fixed
+    and the fingers at their current targets, starting each from the state at call time.
+
+    The protocol rotates the object-hand pair under a fixed gravity; rotating gravity instead
+    is equivalent for a fixed hand.
     """
     m, d = scene.model, scene.data
     body = scene.objects[target]["body"]
@@ -70,16 +100,11 @@ def gravity_test(scene: SimScene, target: str, params: VerdictParams) -> dict[st
     hand_rot = d.xmat[m.body("hand_base").id].reshape(3, 3).copy()
     start = np.linalg.inv(body_pose(m, d, m.body("hand_base").id)) @ body_pose(m, d, body)
     result = {}
-    # Base direction in the hand frame: the gravity the grasp saw while lifted.
-    g_hand = hand_rot.T @ gravity0
-    rotations = {"identity": np.eye(3), "z_pi": _rot("z", np.pi), "z_+pi/2": _rot("z", np.pi / 2),
-                 "z_-pi/2": _rot("z", -np.pi / 2), "x_+pi/2": _rot("x", np.pi / 2),
-                 "x_-pi/2": _rot("x", -np.pi / 2)}
-    for name, rot in rotations.items():
+    for name, g_hand in gravity_directions(hand_rot.T @ gravity0).items():
         d.qpos[:], d.qvel[:], d.act[:], d.ctrl[:] = saved[0], saved[1], saved[2], saved[3]
         d.time = saved[4]
         mujoco.mj_forward(m, d)
-        m.opt.gravity[:] = hand_rot @ (rot @ g_hand)
+        m.opt.gravity[:] = hand_rot @ g_hand
         for _ in range(params.gravity_steps):
             step_scene(scene)
         now = np.linalg.inv(body_pose(m, d, m.body("hand_base").id)) @ body_pose(m, d, body)

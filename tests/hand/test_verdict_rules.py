@@ -1,9 +1,9 @@
 """Verdict rules on hand-made rollouts: the open turn, the hold's penetration bound, the
-in-place click, the table's."""
+in-place click, the table's; the six directions of the gravity test."""
 import numpy as np
 
 from stages.hand.phases import PHASES, Rollout
-from stages.hand.verdicts import judge
+from stages.hand.verdicts import GRAVITY_TESTS, gravity_directions, judge
 
 CAP_RANGE = (-2 * np.pi, 2 * np.pi)
 
@@ -125,3 +125,35 @@ def test_hold_tilt_reports_how_far_the_object_leans_not_its_spin():
     assert abs(tipped["hold_tilt_deg"] - 50.0) < 0.1
     assert tipped["success"]          # reported, not judged: the hold rules are the issue's
     assert judge(_turned_in_hold(spin), "hold", None, {"identity": True})["hold_tilt_deg"] == 0.0
+
+
+def _axis_rotation(axis: str, angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    if axis == "z":
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def test_gravity_along_minus_y_takes_dexgraspnets_six_rotations():
+    """With the lifted gravity along the hand's -y, as in DexGraspNet's validator, the six
+    directions are its z and x test rotations of that gravity: -y, +y, +-x and +-z."""
+    g = np.array([0.0, -9.81, 0.0])
+    dirs = gravity_directions(g)
+    for name, (axis, angle) in GRAVITY_TESTS.items():
+        assert np.allclose(dirs[name], _axis_rotation(axis, angle) @ g, atol=1e-9), name
+
+
+def test_a_palm_down_grasp_is_tested_along_all_six_hand_axes():
+    """A lying part scooped palm down lifts against gravity along the hand's -x. Rotated about
+    the hand's own x that gravity would not move (three of the six tests would repeat the
+    lifted one and gravity along the fingers would never be tried); the six directions are
+    the hand's +-x, +-y and +-z."""
+    g = 9.81 * np.array([-0.996, 0.0, -0.09]) / np.linalg.norm([-0.996, 0.0, -0.09])
+    dirs = np.array(list(gravity_directions(g).values()))
+    assert np.allclose(dirs[0], g)
+    assert np.allclose(np.linalg.norm(dirs, axis=1), 9.81)
+    gram = dirs @ dirs.T / 9.81 ** 2
+    # each direction is the reverse of exactly one other and orthogonal to the other four
+    assert np.allclose(np.sort(gram, axis=1), [[-1, 0, 0, 0, 0, 1]] * 6, atol=1e-9)
+    along_fingers = np.abs(dirs[:, 2]).max() / 9.81
+    assert along_fingers > 0.99
