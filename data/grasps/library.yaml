@@ -205,14 +205,14 @@ lying_scoop:
       targets: [1.30, 0.52, 1.34, 1.34, 1.34, 1.34]
       force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
       sweep_m: [0.0, 0.0, -0.05]
-    umbrella_handle:   # 1 cm further toward the handle's end, fingers to their limit: 0.6 against 0.1
-      tilt_deg: 4.0
-      table_depth_m: -0.064
+    umbrella_handle:   # 1 cm toward the handle's end, a 3 cm sweep, the thumb lower: 0.75 against 0.37 (six orthogonal directions)
+      tilt_deg: 3.3
+      table_depth_m: -0.065
       p1_in_hand: [-0.036, 0.015, -0.12]
-      preshape: [1.30, 0.30, 0.50, 0.50, 0.50, 0.50]
-      targets: [1.30, 0.52, 1.34, 1.34, 1.34, 1.34]
+      preshape: [1.30, 0.22, 0.59, 0.59, 0.59, 0.59]
+      targets: [1.30, 0.49, 1.22, 1.22, 1.22, 1.22]
       force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
-      sweep_m: [0.0, 0.0, -0.06]
+      sweep_m: [0.0, 0.0, -0.032]
     hammer_handle:   # less tilt, fingers to their limit, 1 cm toward the handle's end: 0.65 / 0.5 (seeds 0 / 5)
       tilt_deg: 2.0
       table_depth_m: -0.066

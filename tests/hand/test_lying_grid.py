@@ -102,8 +102,9 @@ def test_the_pliers_own_scoop_lifts_them_where_the_default_does_not():
 
 
 def test_the_umbrellas_own_scoop_keeps_it_in_six_directions_where_the_default_does_not():
-    """The umbrella's handle has its own posture (1 cm further toward the handle's end, fingers
-    at their limit): the nominal lying umbrella is lifted and stays in the hand in all six
+    """The umbrella's handle has its own posture (1 cm further toward the handle's end, the
+    thumb lower, a 3 cm sweep; session 37, against the gravity test's six orthogonal
+    directions): the nominal lying umbrella is lifted and stays in the hand in all six
     gravity directions; with the default posture it is not even lifted."""
     umbrella = load_case("hold_umbrella")
     assert lying_scoop(umbrella.grasp) == scoop_posture("umbrella_handle")
