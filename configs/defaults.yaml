@@ -181,6 +181,6 @@ sim:  # read by stage `sim` (stages.sim)
   hold_s: 2.0  # Duration of the hold check, seconds.
   lift_m: 0.15  # Lift height of the hand, metres (the hold check needs >= 0.10 m of object rise).
   pregrasp_offset_m: 0.1  # Pre-grasp distance back along the approach axis, metres.
-  gravity_test: true  # Apply gravity from six directions after the hold (DexGraspNet protocol).
+  gravity_test: true  # Apply gravity from six directions after the hold (DexGraspNet protocol: the lifted one, its reverse and the four orthogonal to it).
   render: true  # Render the six-phase strip phases.png.
   open_support: true  # Open of a free tool (a bottle): the tool is held in place while the hand turns the cap, as the other hand or a clamp would (stages.hand.execute.SimExecParams.open_support; the record's `supported`); False: the tool stands free and turns with the cap.
