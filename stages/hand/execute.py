@@ -17,6 +17,7 @@ import time
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
+import mujoco
 import numpy as np
 
 from stages.hand.library import calibrated_wrist, f2f
@@ -280,7 +281,8 @@ def execute_grasp(scene_objects: list[dict], target: str, grasp: dict,
     if functional_part is not None:
         frange = tuple(float(v) for v in scene.model.jnt_range[obj["joints"][functional_part]])
     verdict = judge(rollout, kappa, frange, gravity, params.verdict, open_direction=direction,
-                    in_place=in_place and kappa != "open")
+                    in_place=in_place and kappa != "open",
+                    diverged=int(scene.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number))
     verdict["functional_part"] = functional_part
     if reach is not None:
         verdict["checks"]["reachable"] = reach["reachable"]

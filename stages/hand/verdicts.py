@@ -45,6 +45,10 @@ class VerdictParams:
     """Deepest hand-table penetration allowed at any time (m); None: not judged. A rigid
     (mocap) hand base driven below the table top goes through it (the mouse click's library
     placement reached 32 mm): a success that needs that is no success on a real table."""
+    max_excursion_m: float = 1.0
+    """Farthest the object may get from where it started (m) for the rollout to count: the
+    lift is 15 cm, so beyond this the simulation ran away (a calibration probe's 31 g knife
+    "rose" 185 m) and proves nothing either way."""
     gravity_steps: int = 100
     """Steps per gravity direction (DexGraspNet uses 100)."""
     gravity_tolerance_m: float = 0.02
@@ -126,7 +130,8 @@ def _rot(axis: str, angle: float) -> np.ndarray:
 
 def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | None,
           gravity: dict[str, bool] | None, params: VerdictParams = VerdictParams(),
-          open_direction: float | None = None, in_place: bool = False) -> dict:
+          open_direction: float | None = None, in_place: bool = False,
+          diverged: int = 0) -> dict:
     """The verdict dict {success, checks: {...}, penetration_m, slip_m, ...}.
 
     kappa: press | click | open | hold; functional_range: (low, high) of the functional joint
@@ -135,6 +140,9 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
     (open only): a turn counts from the start of the twist and in that direction only, so
     that fingers spinning a loose cap while closing, or a turn the wrong way, is no opening.
     None: either direction counts (still from the start of the twist).
+    diverged: how often MuJoCo reset the simulation for diverging accelerations
+    (mjWARN_BADQACC). With any, or with the object beyond max_excursion_m of where it started,
+    the rollout is unstable (checks.stable false) and no kind succeeds.
     in_place: press/click without a lift (surface tools): "held" means the object stayed
     within hold_tolerance_m of its pose at the end of the coarse grasp through the lift and
     hold phases (the hand keeps still there), without penetrating the hand beyond
@@ -207,7 +215,10 @@ def judge(rollout: Rollout, kappa: str, functional_range: tuple[float, float] | 
         success = checks["opened"]
     else:
         success = held and gravity_ok
-    success = bool(success and checks.get("table_clear", True))
+    excursion = float(np.linalg.norm(arr["object_pose"][:, :3, 3]
+                                     - arr["object_pose"][0, :3, 3], axis=1).max())
+    checks["stable"] = bool(diverged == 0 and excursion <= params.max_excursion_m)
+    success = bool(success and checks.get("table_clear", True) and checks["stable"])
     if gravity is not None:
         checks["gravity"] = gravity
     return {"success": bool(success), "kappa": kappa, "checks": checks,

@@ -1,5 +1,5 @@
 """Verdict rules on hand-made rollouts: the open turn, the hold's penetration bound, the
-in-place click, the table's; the six directions of the gravity test."""
+in-place click, the table's; the six directions of the gravity test; unstable runs."""
 import numpy as np
 
 from stages.hand.phases import PHASES, Rollout
@@ -70,6 +70,22 @@ def test_a_hold_that_sinks_the_object_into_the_hand_is_no_hold():
     squeezed = judge(_rollout({}, rise_m=0.15, penetration_m=0.03), "hold", None, gravity)
     assert not squeezed["checks"]["held_2s"] and not squeezed["success"]
     assert squeezed["penetration_m"] == 0.03
+
+
+def test_a_simulation_that_ran_away_or_diverged_succeeds_at_nothing():
+    """An object carried 5 m up with the hand (a run-away state) or a rollout MuJoCo reset
+    for diverging accelerations is unstable, and neither holds nor opens however its numbers
+    read; the same 15 cm lift without a divergence holds."""
+    gravity = {"identity": True}
+    steady = judge(_rollout({}, rise_m=0.15), "hold", None, gravity)
+    assert steady["success"] and steady["checks"]["stable"]
+    away = judge(_rollout({}, rise_m=5.0), "hold", None, gravity)
+    assert away["checks"]["held_2s"] and not away["checks"]["stable"] and not away["success"]
+    reset = judge(_rollout({}, rise_m=0.15), "hold", None, gravity, diverged=1)
+    assert not reset["checks"]["stable"] and not reset["success"]
+    spun = judge(_rollout({"functional": np.radians(60)}), "open", CAP_RANGE, None,
+                 open_direction=+1.0, diverged=1)
+    assert spun["checks"]["opened"] and not spun["success"]
 
 
 BUTTON_RANGE = (0.0, 0.004)  # a mouse button's travel, m
