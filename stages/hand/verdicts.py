@@ -10,7 +10,9 @@ press/click: the functional joint travelled >= 50 % of its range beyond its rest
        the object stays on the table within 1 cm of where the coarse grasp left it instead.
 open:  the cap or valve joint turned >= 30 deg by the twist (from its start, in the twist's
        direction, and stayed turned); no lift needed.
-Every kind: the hand never went more than 1 cm into the table (table_clear).
+Every kind: the hand never went more than 1 cm into the table (table_clear), and the
+       simulation stayed stable (stable: no reset for diverging accelerations, the object
+       never more than 1 m from where it started).
 Also: penetration depth (deepest hand-object contact, m), slip (object drift in the hand
 during the hold, m) and hold tilt (deg: how far the object's initially vertical direction
 leans while held; a bottle tipped into the palm passes the hold and shows here).
