@@ -213,11 +213,11 @@ lying_scoop:
       targets: [1.30, 0.49, 1.22, 1.22, 1.22, 1.22]
       force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
       sweep_m: [0.0, 0.0, -0.032]
-    hammer_handle:   # less tilt, fingers to their limit, 1 cm toward the handle's end: 0.65 / 0.5 (seeds 0 / 5)
-      tilt_deg: 2.0
-      table_depth_m: -0.066
-      p1_in_hand: [-0.034, 0.015, -0.125]
-      preshape: [1.30, 0.30, 0.50, 0.50, 0.50, 0.50]
-      targets: [1.30, 0.52, 1.34, 1.34, 1.34, 1.34]
+    hammer_handle:   # less tilt, 2 cm toward the handle's end, the thumb lower: 0.78 against 0.58 (seeds 0 / 5 / 3, six orthogonal directions)
+      tilt_deg: 1.9
+      table_depth_m: -0.065
+      p1_in_hand: [-0.034, 0.021, -0.118]
+      preshape: [1.30, 0.22, 0.40, 0.40, 0.40, 0.40]
+      targets: [1.30, 0.46, 1.29, 1.29, 1.29, 1.29]
       force_n: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0]
-      sweep_m: [0.0, 0.0, -0.06]
+      sweep_m: [0.0, 0.0, -0.064]

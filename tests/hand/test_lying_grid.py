@@ -116,16 +116,17 @@ def test_the_umbrellas_own_scoop_keeps_it_in_six_directions_where_the_default_do
 
 
 def test_the_hammers_scoop_keeps_it_toward_the_palm_where_its_earlier_one_did_not():
-    """The hammer handle's posture (session 36: 1 cm further toward the handle's end, the
-    table 3 mm lower) keeps the nominal hammer in all six gravity directions; its earlier
-    posture (sessions 21-35) lifted it but lost it with gravity toward the palm (z_pi)."""
+    """The hammer handle's posture (session 37: 2 cm further toward the handle's end, the
+    thumb lower, against the six orthogonal gravity directions) keeps the nominal hammer in
+    all six; its session-21 posture lifted it but lost it with gravity toward the palm
+    (z_pi)."""
     hammer = load_case("hold_hammer")
-    posture = lying_scoop(hammer.grasp)
-    assert posture == scoop_posture("hammer_handle")
+    assert lying_scoop(hammer.grasp) == scoop_posture("hammer_handle")
     own = execute_grasp(hammer.objects, hammer.target, hammer.grasp, NOMINAL).verdict
     assert own["success"] and own["checks"]["gravity_6dir"]
-    earlier = replace(posture, table_depth_m=-0.063,
-                      p1_in_hand=(posture.p1_in_hand[0], 0.005, posture.p1_in_hand[2]))
+    earlier = ScoopPosture(2.0, (-0.034, 0.005, -0.125), (1.3, 0.3, 0.5, 0.5, 0.5, 0.5),
+                           (1.3, 0.52, 1.34, 1.34, 1.34, 1.34), (10.0,) * 6, (0.0, 0.0, -0.06),
+                           table_depth_m=-0.063)
     lost = execute_grasp(hammer.objects, hammer.target,
                          dict(hammer.grasp, scoop=earlier.as_dict()), NOMINAL).verdict
     assert lost["checks"]["held_2s"] and not lost["checks"]["gravity"]["z_pi"]
