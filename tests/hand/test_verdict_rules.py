@@ -1,6 +1,7 @@
 """Verdict rules on hand-made rollouts: the open turn, the hold's penetration bound, the
 in-place click, the table's; the six directions of the gravity test; unstable runs."""
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from stages.hand.phases import PHASES, Rollout
 from stages.hand.verdicts import GRAVITY_TESTS, gravity_directions, judge
@@ -143,20 +144,14 @@ def test_hold_tilt_reports_how_far_the_object_leans_not_its_spin():
     assert judge(_turned_in_hold(spin), "hold", None, {"identity": True})["hold_tilt_deg"] == 0.0
 
 
-def _axis_rotation(axis: str, angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    if axis == "z":
-        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
 def test_gravity_along_minus_y_takes_dexgraspnets_six_rotations():
     """With the lifted gravity along the hand's -y, as in DexGraspNet's validator, the six
     directions are its z and x test rotations of that gravity: -y, +y, +-x and +-z."""
     g = np.array([0.0, -9.81, 0.0])
     dirs = gravity_directions(g)
     for name, (axis, angle) in GRAVITY_TESTS.items():
-        assert np.allclose(dirs[name], _axis_rotation(axis, angle) @ g, atol=1e-9), name
+        rotation = Rotation.from_euler(axis, angle).as_matrix()
+        assert np.allclose(dirs[name], rotation @ g, atol=1e-9), name
 
 
 def test_a_palm_down_grasp_is_tested_along_all_six_hand_axes():
